@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# One idempotent set-up path for everything in this repository:
+#   1. a project virtual environment .venv (Python 3.11) with the pinned requirements.txt,
+#   2. `colcon build --merge-install` of src/ into install/, so that every executable sits where
+#      `ros2 run <package> <executable>` looks for it: install/lib/<package>/<executable>.
+# Running it again only redoes what changed. Usage: scripts/setup.sh [--quiet]
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$root"
+quiet=0; [[ ${1:-} == --quiet ]] && quiet=1
+say() { ((quiet)) || echo "[setup] $*"; }
+
+py=${TANKER_PYTHON:-}
+if [[ -z $py ]]; then
+  for cand in python3.11 python3; do
+    if command -v "$cand" >/dev/null && "$cand" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
+      py=$(command -v "$cand"); break
+    fi
+  done
+fi
+[[ -n $py ]] || { echo "[setup] error: Python 3.11 is required (set TANKER_PYTHON)" >&2; exit 1; }
+
+if [[ ! -x .venv/bin/python ]]; then
+  say "creating .venv with $py"
+  "$py" -m venv .venv
+fi
+want=$(sha256sum requirements.txt | cut -d' ' -f1)
+have=$(cat .venv/.requirements.sha256 2>/dev/null || true)
+if [[ $want != "$have" ]]; then
+  say "installing pinned requirements (requirements.txt)"
+  .venv/bin/python -m pip install --quiet --disable-pip-version-check --upgrade pip
+  .venv/bin/python -m pip install --quiet --disable-pip-version-check -r requirements.txt
+  echo "$want" > .venv/.requirements.sha256
+else
+  say "requirements up to date"
+fi
+
+say "colcon build --merge-install (src -> install)"
+log=$(mktemp)
+if ! .venv/bin/colcon --log-base log build --merge-install --base-paths src \
+      --event-handlers console_direct- >"$log" 2>&1; then
+  cat "$log" >&2; rm -f "$log"; echo "[setup] error: colcon build failed" >&2; exit 1
+fi
+rm -f "$log"
+for exe in tanker_sim/tanker_sim tanker_sim/recorder tanker_sim/replay \
+           fuzzy_autopilot/fuzzy_autopilot reference_generator/reference_generator; do
+  [[ -x install/lib/$exe ]] || { echo "[setup] error: install/lib/$exe missing" >&2; exit 1; }
+done
+say "ready: source scripts/env.sh to use the workspace"

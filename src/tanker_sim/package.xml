@@ -1,0 +1,22 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>tanker_sim</name>
+  <version>0.1.0</version>
+  <description>Nonlinear ESSO 190 000 dwt tanker (Van Berlekom and Goddhard 1972) with shallow-water terms: ROS-free model core, the plant node that owns the simulation clock, the MCAP recorder and replay.</description>
+  <maintainer email="tanker-autopilot@example.org">Tanker autopilot developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,1 @@
+"""tanker_sim package."""
