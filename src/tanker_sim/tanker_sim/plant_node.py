@@ -1,0 +1,502 @@
+"""tanker_sim node: integrates the tanker, owns the simulation clock, publishes the ship's state.
+
+A thin shell around :class:`tanker_sim.plant.Plant`: messages are turned into SI floats,
+validated, handed to the core, and the results published. Topics, QoS and the lockstep protocol
+are those of ``docs/design.md``.
+
+Run: ``ros2 run tanker_sim tanker_sim --ros-args -p depth:=24.0`` (write 24.0: ``24`` is an
+integer parameter in ROS and is refused for a double).
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+from typing import Optional
+
+import rclpy
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
+from rosgraph_msgs.msg import Clock as ClockMsg
+from std_msgs.msg import Float64, String
+
+from tanker_sim import frames
+from tanker_sim.model import TankerParams
+from tanker_sim.plant import MAX_DEPTH, Plant, profile_from_pairs
+
+__all__ = ['TankerSimNode', 'main', 'DATA_QOS', 'LOOP_SUB_QOS', 'CLOCK_QOS', 'LATCHED_QOS']
+
+#: Publishers of loop data (docs/design.md).
+DATA_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: Subscribers of loop data in the plant, reference and autopilot.
+LOOP_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: /clock.
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+#: /tanker/status and /lockstep/ready: the last value is there for late joiners.
+LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: /lockstep/ready is read with a deeper queue: one sample from each peer.
+READY_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=32,
+                           reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+FAILSAFES = ('rudder_amidships', 'hold_last')
+_DEFAULT_STATE = [8.23, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 80.0]
+#: Largest rudder command magnitude taken as an angle at all (rad); the rudder stop limits the
+#: angle physically, anything beyond a quarter turn is an error of the sender.
+MAX_RUDDER_COMMAND = math.pi / 2
+
+
+def _float_range(lo: float, hi: float) -> list:
+    return [FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)]
+
+
+def _finite_number(value) -> bool:
+    return isinstance(value, float) and math.isfinite(value)
+
+
+def _number_list(name: str, value) -> list:
+    """A dynamically typed array parameter as a list of floats, or ValueError."""
+    if value is None:
+        return []
+    if isinstance(value, (str, bytes, bool, int, float)):
+        raise ValueError(f'{name} must be a list of numbers, got {value!r}')
+    values = list(value)
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+        raise ValueError(f'{name} must be a list of numbers, got {values!r}')
+    return [float(v) for v in values]
+
+
+class TankerSimNode(Node):
+    """The plant: ESSO 190 000 dwt tanker with a depth parameter and the simulation clock.
+
+    Parameters (ROS): see ``_declare`` and the README table. Every keyword argument goes to
+    :class:`rclpy.node.Node` (``context=``, ``parameter_overrides=``, ``namespace=`` ...).
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__('tanker_sim', **kwargs)
+        self._declare()
+        p = self._params()
+        self.tanker_params = TankerParams(rudder_limit=p['rudder_limit'],
+                                          rudder_rate_limit=p['rudder_rate_limit'],
+                                          shaft_limit=p['shaft_limit'])
+        self.plant = Plant(self.tanker_params, p['initial_state'],
+                           profile_from_pairs(p['depth_profile'], p['depth'],
+                                              self.tanker_params),
+                           p['integration_step'], p['integration_method'],
+                           p['shaft_speed_command'])
+        self._check_period(p['control_period'], p['integration_step'])
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_post_set_parameters_callback(self._after_set_parameters)
+
+        self._pub_clock = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS) \
+            if p['publish_clock'] else None
+        self._pub = {name: self.create_publisher(Float64, f'tanker/{name}', DATA_QOS)
+                     for name in ('heading', 'yaw_rate', 'rudder_angle', 'speed', 'depth')}
+        self._pub_pose = self.create_publisher(PoseStamped, 'tanker/pose', DATA_QOS)
+        self._pub_twist = self.create_publisher(TwistStamped, 'tanker/twist', DATA_QOS)
+        self._pub_status = self.create_publisher(String, 'tanker/status', LATCHED_QOS)
+        self._float_msgs = {name: Float64() for name in self._pub}
+        self._pose_msg = PoseStamped()
+        self._pose_msg.header.frame_id = frames.WORLD_FRAME
+        self._twist_msg = TwistStamped()
+        self._twist_msg.header.frame_id = frames.BODY_FRAME
+        self._clock_msg = ClockMsg()
+
+        self._sub_cmd = self.create_subscription(Float64, 'tanker/rudder_command',
+                                                 self._on_rudder_command, LOOP_SUB_QOS)
+        self.create_subscription(Float64, 'tanker/shaft_speed_command', self._on_shaft_command,
+                                 LOOP_SUB_QOS)
+        self._ready_peers = set()
+        self._progress_ns: Optional[int] = None
+        if p['lockstep']:
+            self.create_subscription(String, '/lockstep/ready', self._on_ready, READY_SUB_QOS)
+        if p['max_lead_steps'] > 0:
+            self.create_subscription(ClockMsg, '/recorder/progress', self._on_progress,
+                                     CLOCK_QOS)
+
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._last_command: Optional[float] = None      # last valid command (rad)
+        self._last_command_wall = None                  # time.monotonic() of it
+        self._awaiting_command = False
+        self._step_published_wall = time.monotonic()
+        self._failsafe_active = False
+        self._state = 'waiting_for_peers' if p['lockstep'] else 'running'
+        self._reason = ''
+        self._rejected = 0
+        self._extra_commands = 0
+        self._failsafe_steps = 0
+        self._start_wall = time.monotonic()
+        self._finished = False
+        self._pending_publish = False
+
+        if p['lockstep']:
+            self._poll = self.create_timer(0.002, self._lockstep_poll, clock=self._steady)
+            self.get_logger().info(
+                f'lockstep: waiting for peers {list(p["lockstep_peers"])} on /lockstep/ready')
+        else:
+            period = p['control_period'] / p['real_time_factor']
+            self._free_timer = self.create_timer(period, self._free_tick, clock=self._steady)
+            self._publish_step()
+        self._publish_status()
+
+    # -- parameters --------------------------------------------------------------------------------
+    def _declare(self):
+        T = TankerParams().T
+        d = self.declare_parameter
+
+        def desc(text, ranges=None, read_only=False, int_range=None):
+            kwargs = dict(description=text, read_only=read_only)
+            if ranges:
+                kwargs['floating_point_range'] = ranges
+            if int_range:
+                kwargs['integer_range'] = int_range
+            return ParameterDescriptor(**kwargs)
+
+        d('depth', 200.0, desc(f'water depth h (m), > draft {T} m; settable at run time',
+                               _float_range(T, MAX_DEPTH)))
+        # empty arrays have no type in ROS: these two are typed dynamically and checked here
+        # one flat array so that a profile changes atomically (ros2 param set sets one at a time);
+        # an empty array has no type in ROS, so this one is typed dynamically and checked here
+        d('depth_profile', [], ParameterDescriptor(
+            description='piecewise-linear depth over sim time as flat pairs [t0 s, h0 m, t1 s, '
+                        'h1 m, ...], times increasing; [] = constant depth', dynamic_typing=True))
+        d('initial_state', _DEFAULT_STATE,
+          desc('[u m/s, v m/s, r rad/s, x_north m, y_east m, psi rad, delta rad, n rpm]',
+               read_only=True))
+        d('rudder_limit', math.radians(35.0),
+          desc('rudder stop |delta| (rad); 35 deg (paper), tanker.m uses 10 deg',
+               _float_range(1e-3, math.pi / 2), read_only=True))
+        d('rudder_rate_limit', math.radians(2.33),
+          desc('rudder rate limit |delta_dot| (rad/s)', _float_range(1e-4, 1.0), read_only=True))
+        d('shaft_limit', 80.0, desc('shaft speed limit (rpm)', _float_range(1.0, 200.0),
+                                    read_only=True))
+        d('shaft_speed_command', 80.0,
+          desc('commanded shaft speed n_c (rpm), in (0, shaft_limit]', _float_range(0.0, 200.0)))
+        d('integration_step', 0.1, desc('fixed integration step (s)', _float_range(1e-4, 10.0)))
+        d('integration_method', 'rk4', desc("'rk4' or 'euler'"))
+        d('control_period', 1.0,
+          desc('period T (s) of a lockstep step / of publication; a multiple of integration_step',
+               _float_range(1e-3, 100.0), read_only=True))
+        d('publish_clock', True, desc('publish /clock (the plant owns sim time)', read_only=True))
+        d('lockstep', False, desc('deterministic lockstep with reference and autopilot',
+                                  read_only=True))
+        d('lockstep_peers', ['reference_generator', 'fuzzy_autopilot'],
+          desc('node names that must announce themselves on /lockstep/ready before step 0',
+               read_only=True))
+        d('start_timeout', 60.0, desc('wall seconds to wait for the lockstep peers',
+                                      _float_range(0.1, 3600.0)))
+        d('command_timeout', 2.0,
+          desc('lockstep: wall s without a rudder command before the fail-safe; free-running: '
+               'sim s', _float_range(1e-3, 3600.0)))
+        d('failsafe', 'rudder_amidships', desc(f'fail-safe without commands: one of {FAILSAFES}'))
+        d('real_time_factor', 1.0, desc('free-running: sim seconds per wall second',
+                                        _float_range(1e-3, 1e6), read_only=True))
+        d('duration', 0.0, desc('sim seconds to run; 0 = without end', _float_range(0.0, 1e9)))
+        d('exit_on_finish', False, desc('shut the node down once duration is reached',
+                                        read_only=True))
+        d('max_lead_steps', 0, desc('flow control: steps the plant may run ahead of '
+                                    '/recorder/progress; 0 = off', int_range=[
+                                        IntegerRange(from_value=0, to_value=100000, step=1)],
+                                    read_only=True))
+        d('flow_control_timeout', 5.0, desc('wall s to wait for the recorder before going on',
+                                             _float_range(0.01, 3600.0)))
+
+    _NAMES = ('depth', 'depth_profile', 'initial_state',
+              'rudder_limit', 'rudder_rate_limit', 'shaft_limit', 'shaft_speed_command',
+              'integration_step', 'integration_method', 'control_period', 'publish_clock',
+              'lockstep', 'lockstep_peers', 'start_timeout', 'command_timeout', 'failsafe',
+              'real_time_factor', 'duration', 'exit_on_finish', 'max_lead_steps',
+              'flow_control_timeout')
+
+    def _params(self) -> dict:
+        values = {name: self.get_parameter(name).value for name in self._NAMES}
+        values['depth_profile'] = _number_list('depth_profile', values['depth_profile'])
+        return values
+
+    def _profile(self, p: dict):
+        return profile_from_pairs(p['depth_profile'], p['depth'], self.tanker_params)
+
+    @staticmethod
+    def _check_period(control_period: float, integration_step: float):
+        n = round(control_period / integration_step)
+        if n < 1 or abs(n * integration_step - control_period) > 1e-9 * control_period:
+            raise ValueError(f'control_period {control_period} s must be a whole number of '
+                             f'integration_step {integration_step} s')
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        new = self._params()
+        new.update({p.name: p.value for p in params})
+        names = {p.name for p in params}
+        try:
+            new['depth_profile'] = _number_list('depth_profile', new['depth_profile'])
+            for p in params:
+                self._validate(p.name, p.value, new)
+            if 'depth' in names and new['depth_profile'] and 'depth_profile' not in names:
+                raise ValueError('depth cannot be set while a depth profile is active; '
+                                 'set depth_profile to [] first')
+            if 'depth_profile' in names:
+                self._profile(new)
+            if any(p.name in ('integration_step', 'control_period') for p in params):
+                self._check_period(new['control_period'], new['integration_step'])
+        except ValueError as err:
+            self.get_logger().warning(f'parameter change refused: {err}')
+            return SetParametersResult(successful=False, reason=str(err))
+        return SetParametersResult(successful=True)
+
+    def _validate(self, name, value, new):
+        T = self.tanker_params.T
+        if name == 'depth':
+            if not _finite_number(value) or value <= T or value > MAX_DEPTH:
+                raise ValueError(f'depth must be in ({T}, {MAX_DEPTH}] m, got {value!r}')
+        elif name == 'integration_method' and value not in ('rk4', 'euler'):
+            raise ValueError(f"integration_method must be 'rk4' or 'euler', got {value!r}")
+        elif name == 'failsafe' and value not in FAILSAFES:
+            raise ValueError(f'failsafe must be one of {FAILSAFES}, got {value!r}')
+        elif name == 'shaft_speed_command':
+            if not _finite_number(value) or value <= 0.0 or value > self.tanker_params.shaft_limit:
+                raise ValueError(f'shaft_speed_command must be in (0, '
+                                 f'{self.tanker_params.shaft_limit}] rpm, got {value!r}')
+        elif name == 'initial_state':
+            if len(value) != 8 or not all(math.isfinite(v) for v in value) or value[0] <= 0:
+                raise ValueError('initial_state must be 8 finite numbers with u > 0 m/s')
+
+    def _after_set_parameters(self, params):
+        p = self._params()
+        names = {q.name for q in params}
+        if names & {'depth', 'depth_profile'}:
+            self.plant.set_depth(self._profile(p))
+            self.get_logger().info(f'water depth now {self.plant.depth_profile!r}')
+        if names & {'integration_step', 'integration_method'}:
+            self.plant.set_integration(p['integration_step'], p['integration_method'])
+        if 'shaft_speed_command' in names:
+            self.plant.set_shaft_speed_command(p['shaft_speed_command'])
+
+    # -- inputs ------------------------------------------------------------------------------------
+    def _reject(self, what: str):
+        self._rejected += 1
+        self.get_logger().warning(what, throttle_duration_sec=1.0)
+
+    def _on_rudder_command(self, msg: Float64):
+        value = msg.data
+        if not _finite_number(value) or abs(value) > MAX_RUDDER_COMMAND:
+            self._reject(f'tanker/rudder_command refused: must be a finite angle within '
+                         f'+-{MAX_RUDDER_COMMAND:.4f} rad, got {value!r}')
+            return
+        self._last_command = value
+        self._last_command_wall = time.monotonic()
+        if self._failsafe_active:
+            self._failsafe_active = False
+            self.get_logger().info('rudder commands are back: fail-safe ended')
+            self._publish_status()
+        if self.get_parameter('lockstep').value:
+            if self._awaiting_command:
+                self._awaiting_command = False
+                self._advance(value)
+            else:
+                self._extra_commands += 1
+
+    def _on_shaft_command(self, msg: Float64):
+        try:
+            self.plant.set_shaft_speed_command(msg.data)
+        except ValueError as err:
+            self._reject(f'tanker/shaft_speed_command refused: {err}')
+
+    def _on_ready(self, msg: String):
+        name = msg.data.strip().lstrip('/')
+        if name and name not in self._ready_peers:
+            self._ready_peers.add(name)
+            self.get_logger().info(f'lockstep peer ready: {name}')
+
+    def _on_progress(self, msg: ClockMsg):
+        self._progress_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
+
+    # -- stepping ----------------------------------------------------------------------------------
+    def _lockstep_poll(self):
+        now = time.monotonic()
+        if self._state == 'waiting_for_peers':
+            peers = set(self.get_parameter('lockstep_peers').value)
+            if peers <= self._ready_peers and self._sub_cmd.get_publisher_count() >= 1:
+                self._state = 'running'
+                self.get_logger().info('lockstep: all peers ready, starting at t = 0 s')
+                self._publish_status()
+                self._publish_step()
+            elif now - self._start_wall > self.get_parameter('start_timeout').value:
+                missing = sorted(peers - self._ready_peers)
+                self._finish(f'lockstep peers not ready after '
+                             f'{self.get_parameter("start_timeout").value} s: {missing}',
+                             failed=True)
+            return
+        if self._state != 'running':
+            return
+        if self._pending_publish:
+            if self._flow_ok() or now - self._flow_wait_start > \
+                    self.get_parameter('flow_control_timeout').value:
+                if not self._flow_ok():
+                    self.get_logger().warning('recorder progress late: going on without it',
+                                              throttle_duration_sec=5.0)
+                self._pending_publish = False
+                self._publish_step()
+            return
+        if self._awaiting_command and \
+                now - self._step_published_wall > self.get_parameter('command_timeout').value:
+            self._awaiting_command = False
+            self._advance(self._failsafe_command(), failsafe=True)
+
+    def _free_tick(self):
+        if self._state != 'running':
+            return
+        age = None if self._last_command_wall is None else \
+            (time.monotonic() - self._last_command_wall) * \
+            self.get_parameter('real_time_factor').value
+        if self._last_command is None or age > self.get_parameter('command_timeout').value:
+            self._advance(self._failsafe_command(), failsafe=self._last_command is not None)
+        else:
+            self._advance(self._last_command)
+
+    def _failsafe_command(self) -> float:
+        if self.get_parameter('failsafe').value == 'hold_last' and self._last_command is not None:
+            return self._last_command
+        return 0.0
+
+    def _advance(self, command: float, failsafe: bool = False):
+        if failsafe:
+            self._failsafe_steps += 1
+            if not self._failsafe_active:
+                self._failsafe_active = True
+                self.get_logger().error(
+                    f'no rudder command within command_timeout at t = {self.plant.time:.3f} s: '
+                    f'fail-safe {self.get_parameter("failsafe").value} '
+                    f'(rudder command {command:.4f} rad)')
+                self._publish_status()
+        try:
+            self.plant.advance(command, self.get_parameter('control_period').value)
+        except ValueError as err:
+            self._finish(f'plant stopped: {err}', failed=True)
+            return
+        duration = self.get_parameter('duration').value
+        if duration > 0.0 and self.plant.time >= duration - 1e-9:
+            self._publish_step()
+            self._finish('finished')
+            return
+        if self.get_parameter('lockstep').value and not self._flow_ok():
+            self._pending_publish = True
+            self._flow_wait_start = time.monotonic()
+            return
+        self._publish_step()
+
+    def _flow_ok(self) -> bool:
+        lead = self.get_parameter('max_lead_steps').value
+        if lead <= 0:
+            return True
+        period_ns = round(self.get_parameter('control_period').value * 1e9)
+        needed = self.plant.time_ns - lead * period_ns
+        if needed <= 0:
+            return True
+        return self._progress_ns is not None and self._progress_ns >= needed
+
+    def _publish_step(self):
+        out = self.plant.outputs()
+        t_ns = self.plant.time_ns
+        sec, nsec = divmod(t_ns, 1_000_000_000)
+        if self._pub_clock is not None:
+            self._clock_msg.clock.sec, self._clock_msg.clock.nanosec = sec, nsec
+            self._pub_clock.publish(self._clock_msg)
+        msgs = self._float_msgs
+        msgs['heading'].data = out.heading
+        msgs['yaw_rate'].data = out.yaw_rate
+        msgs['rudder_angle'].data = out.rudder_angle
+        msgs['speed'].data = out.speed
+        msgs['depth'].data = out.depth
+        for name, pub in self._pub.items():
+            pub.publish(msgs[name])
+        pose = self._pose_msg
+        pose.header.stamp.sec, pose.header.stamp.nanosec = sec, nsec
+        east, north = frames.ned_to_enu_position(out.north, out.east)
+        pose.pose.position.x, pose.pose.position.y = east, north
+        qx, qy, qz, qw = frames.yaw_to_quaternion(frames.ned_heading_to_enu_yaw(out.heading))
+        o = pose.pose.orientation
+        o.x, o.y, o.z, o.w = qx, qy, qz, qw
+        self._pub_pose.publish(pose)
+        twist = self._twist_msg
+        twist.header.stamp.sec, twist.header.stamp.nanosec = sec, nsec
+        vx, vy, wz = frames.frd_to_flu_twist(out.u, out.v, out.yaw_rate)
+        twist.twist.linear.x, twist.twist.linear.y, twist.twist.angular.z = vx, vy, wz
+        self._pub_twist.publish(twist)
+        if self.get_parameter('lockstep').value:
+            self._awaiting_command = True
+            self._step_published_wall = time.monotonic()
+
+    def _finish(self, reason: str, failed: bool = False):
+        self._state = 'failed' if failed else 'finished'
+        self._reason = reason
+        self._awaiting_command = False
+        (self.get_logger().error if failed else self.get_logger().info)(
+            f'{reason} (t = {self.plant.time:.3f} s, wall {time.monotonic() - self._start_wall:.2f}'
+            f' s, fail-safe steps {self._failsafe_steps}, refused commands {self._rejected})')
+        self._publish_status()
+        self._finished = True
+
+    @property
+    def finished(self) -> bool:
+        """True once the run ended (duration reached, or a fatal error)."""
+        return self._finished
+
+    @property
+    def failed(self) -> bool:
+        return self._state == 'failed'
+
+    def status(self) -> dict:
+        """The content of /tanker/status."""
+        return {'state': self._state, 'time': self.plant.time,
+                'failsafe': self._failsafe_active,
+                'failsafe_mode': self.get_parameter('failsafe').value,
+                'failsafe_steps': self._failsafe_steps,
+                'refused_inputs': self._rejected, 'extra_commands': self._extra_commands,
+                'reason': self._reason}
+
+    def _publish_status(self):
+        self._pub_status.publish(String(data=json.dumps(self.status(), sort_keys=True)))
+
+
+def main(args=None):
+    """Entry point of ``ros2 run tanker_sim tanker_sim``."""
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = TankerSimNode()
+        exit_on_finish = node.get_parameter('exit_on_finish').value
+        while rclpy.ok():
+            rclpy.spin_once(node, timeout_sec=0.1)
+            if exit_on_finish and node.finished:
+                code = 1 if node.failed else 0
+                break
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as err:          # bad parameters at start: one line, no traceback
+        print(f'tanker_sim: error: {err}', flush=True)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
