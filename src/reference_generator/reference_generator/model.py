@@ -114,8 +114,11 @@ def wrap_to_pi(angle: float) -> float:
     Returns
     -------
     float
-        The equivalent angle (rad) in the half-open interval [-pi, pi).
+        The equivalent angle (rad) in the half-open interval [-pi, pi); an angle already in
+        that interval is returned unchanged (bit for bit).
     """
+    if -math.pi <= angle < math.pi:
+        return float(angle)
     wrapped = math.fmod(angle + math.pi, _TWO_PI)
     if wrapped < 0.0:
         wrapped += _TWO_PI
