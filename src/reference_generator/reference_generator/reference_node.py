@@ -1,0 +1,582 @@
+"""reference_generator node: desired heading psi_d and yaw rate r_d for the autopilot.
+
+A thin shell around :class:`reference_generator.model.ReferenceModel` and
+:class:`reference_generator.schedule.HeadingSchedule` (docs/design.md, docs/reference_generator.md).
+
+Topics (QoS of docs/design.md)
+------------------------------
+* publishes ``/reference/heading`` (std_msgs/Float64, rad, psi_d, compass, wrapped to [-pi, pi))
+  and ``/reference/yaw_rate`` (std_msgs/Float64, rad/s, r_d): reliable, transient_local,
+  keep_last(100);
+* subscribes ``/reference/heading_command`` (std_msgs/Float64, rad, live psi_c): a new course
+  from a person or another node. Two readers, reliable + transient_local keep_last(1) (the design's
+  loop-subscriber QoS, so the last latched command is picked up) and reliable + volatile
+  keep_last(10) (so a volatile publisher, e.g. a plain ``create_publisher(..., 10)``, matches as
+  well); a sample delivered to both is used once. Values that are not finite or outside
+  [-2 pi, 2 pi] rad are refused with a rate-limited warning, the state is untouched. A live
+  command overrides the schedule and the ``heading_command`` parameter from then on;
+* lockstep: subscribes ``/clock`` (rosgraph_msgs/Clock, reliable, volatile, keep_last(10)) and
+  announces itself once on ``/lockstep/ready`` (std_msgs/String, its node name; reliable,
+  transient_local, keep_last(1)) as soon as /clock has a publisher.
+
+Timing
+------
+* ``lockstep: true``: on each /clock message with a new time t_k: k = 0 publishes the reset state
+  (psi_d = initial_heading, r_d = 0); k > 0 steps the model by ``t_k - t_{k-1}`` (integer
+  nanoseconds / 1e9) with the command in force at t_{k-1}, then publishes. A repeated time gives
+  nothing; a time earlier than the last one is a restart of the simulation: the node warns,
+  resets and publishes the reset state as a new k = 0.
+* ``lockstep: false``: a timer of ``control_period`` on the ROS clock (sim time with
+  ``use_sim_time``) does the same with ``dt = control_period``.
+
+The schedule's time is the sim time in lockstep or with ``use_sim_time`` (sim time starts at 0),
+otherwise the seconds since the first output.
+"""
+from __future__ import annotations
+
+import math
+import os
+import time
+from typing import List, Optional
+
+import rclpy
+from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, ParameterType,
+                                SetParametersResult)
+from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.exceptions import InvalidParameterTypeException, ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
+from std_msgs.msg import Float64, String
+
+from reference_generator.model import DEFAULT_OMEGA_N, DEFAULT_ZETA, ReferenceModel
+from reference_generator.schedule import HeadingSchedule, load_schedule
+
+__all__ = [
+    'ReferenceGeneratorNode', 'main', 'resolve_schedule_path', 'DATA_QOS', 'CLOCK_SUB_QOS',
+    'READY_QOS', 'COMMAND_LATCHED_QOS', 'COMMAND_VOLATILE_QOS', 'NODE_NAME',
+    'MAX_HEADING_COMMAND',
+]
+
+NODE_NAME = 'reference_generator'
+PACKAGE = 'reference_generator'
+
+#: Publishers of /reference/heading and /reference/yaw_rate (docs/design.md).
+DATA_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: /clock reader: reliable, volatile, a small queue so that no step is dropped.
+CLOCK_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                           reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.VOLATILE)
+#: /lockstep/ready publisher.
+READY_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: Live-command reader with the design's loop-subscriber QoS (gets a latched last command).
+COMMAND_LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                                 reliability=ReliabilityPolicy.RELIABLE,
+                                 durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: Live-command reader that also matches volatile publishers.
+COMMAND_VOLATILE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                                  reliability=ReliabilityPolicy.RELIABLE,
+                                  durability=DurabilityPolicy.VOLATILE)
+
+#: Largest accepted |heading command| (rad): one turn either way; anything larger is taken to be
+#: an error of the sender (e.g. degrees sent as radians).
+MAX_HEADING_COMMAND = 2.0 * math.pi
+
+TOPIC_HEADING = '/reference/heading'
+TOPIC_YAW_RATE = '/reference/yaw_rate'
+TOPIC_COMMAND = '/reference/heading_command'
+TOPIC_CLOCK = '/clock'
+TOPIC_READY = '/lockstep/ready'
+
+_READY_POLL_PERIOD = 0.05   # s, wall (steady) clock
+_WARN_PERIOD = 5.0          # s, wall: at most one refused-command warning per period
+
+# name: (default, unit / description, (min, max) or None)
+_DOUBLE_PARAMS = {
+    'omega_n': (DEFAULT_OMEGA_N, 'natural frequency of the desired model (rad/s), > 0',
+                (1e-6, 10.0)),
+    'zeta': (DEFAULT_ZETA, 'relative damping of the desired model (dimensionless), > 0',
+             (1e-3, 10.0)),
+    'max_rate': (0.0, 'limit on |r_d| (rad/s); 0 = no limit', (0.0, 1.0)),
+    'max_accel': (0.0, "limit on |r_d'| (rad/s^2); 0 = no limit", (0.0, 1.0)),
+    'control_period': (1.0, 'free-running step period on the ROS clock (s), > 0; unused in '
+                            'lockstep (dt comes from /clock)', (1e-3, 3600.0)),
+    'initial_heading': (0.0, 'reset heading psi_d at k = 0 (rad, compass), also the command '
+                             'before the first schedule entry', (-MAX_HEADING_COMMAND,
+                                                                 MAX_HEADING_COMMAND)),
+    'heading_command': (None, 'course-changing command psi_c (rad, compass), settable at run '
+                              'time; default: initial_heading', (-MAX_HEADING_COMMAND,
+                                                                 MAX_HEADING_COMMAND)),
+}
+
+
+def _share_config_dir() -> Optional[str]:
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        return os.path.join(get_package_share_directory(PACKAGE), 'config', 'reference')
+    except Exception:   # package not installed / not on AMENT_PREFIX_PATH
+        return None
+
+
+def _source_config_dir() -> str:
+    here = os.path.dirname(os.path.abspath(__file__))
+    return os.path.normpath(os.path.join(here, '..', '..', '..', 'config', 'reference'))
+
+
+def resolve_schedule_path(path: str) -> str:
+    """Find a schedule file.
+
+    Parameters
+    ----------
+    path : str
+        Absolute path, or a path relative to (in this order) the package share directory
+        ``share/reference_generator/config/reference``, the current working directory, and
+        (when running from the source tree) the repository's ``config/reference``.
+
+    Returns
+    -------
+    str
+        The path of an existing file.
+
+    Raises
+    ------
+    ValueError
+        If ``path`` is empty or no candidate exists; the message lists the places searched.
+    """
+    path = os.path.expanduser(str(path))
+    if not path:
+        raise ValueError('schedule_file is empty')
+    if os.path.isabs(path):
+        if os.path.isfile(path):
+            return path
+        raise ValueError(f'schedule_file {path!r}: no such file')
+    candidates = []
+    share = _share_config_dir()
+    if share is not None:
+        candidates.append(os.path.join(share, path))
+    candidates.append(os.path.join(os.getcwd(), path))
+    if os.path.isdir(_source_config_dir()):
+        candidates.append(os.path.join(_source_config_dir(), path))
+    for candidate in candidates:
+        if os.path.isfile(candidate):
+            return candidate
+    raise ValueError(f'schedule_file {path!r}: not found in {", ".join(candidates)}')
+
+
+def _descriptor(description: str, fp_range=None, read_only: bool = False,
+                type_=ParameterType.PARAMETER_DOUBLE) -> ParameterDescriptor:
+    d = ParameterDescriptor(description=description, read_only=read_only, type=type_)
+    if fp_range is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=float(fp_range[0]),
+                                                     to_value=float(fp_range[1]), step=0.0)]
+    return d
+
+
+class ReferenceGeneratorNode(Node):
+    """ROS 2 node ``reference_generator``: publishes psi_d and r_d of the desired model.
+
+    Parameters
+    ----------
+    **kwargs
+        Forwarded to :class:`rclpy.node.Node` (e.g. ``context=``, ``parameter_overrides=``,
+        ``namespace=``). The node name is always ``reference_generator``.
+
+    Raises
+    ------
+    ValueError
+        If the schedule file cannot be found or loaded.
+    rclpy.exceptions.ParameterException
+        If a start-up parameter has the wrong type or is out of its declared range.
+
+    Notes
+    -----
+    ROS parameters (doubles must be written as doubles on the command line, ``-p omega_n:=0.004``,
+    ``-p max_rate:=0.0``; an integer given at run time through ``set_parameters`` is converted):
+
+    =================  =======  ==============  ============================================
+    name               unit     default         allowed
+    =================  =======  ==============  ============================================
+    omega_n            rad/s    0.003           [1e-6, 10]
+    zeta               -        1.0             [1e-3, 10]
+    max_rate           rad/s    0.0 (none)      [0, 1], 0 = no limit
+    max_accel          rad/s^2  0.0 (none)      [0, 1], 0 = no limit
+    control_period     s        1.0             [1e-3, 3600]
+    initial_heading    rad      0.0             [-2 pi, 2 pi]
+    heading_command    rad      initial_heading [-2 pi, 2 pi]
+    schedule_file      path     '' (none)       a loadable schedule YAML
+    lockstep           bool     false           read-only
+    use_sim_time       bool     false           standard
+    =================  =======  ==============  ============================================
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        self._declare_parameters()
+        values = {name: self.get_parameter(name).value for name in _DOUBLE_PARAMS}
+        self._lockstep = bool(self.get_parameter('lockstep').value)
+        self._heading_command = float(values['heading_command'])
+        self._initial_heading = float(values['initial_heading'])
+        self._override: Optional[float] = None
+        self._last_command_key = None
+        self._refused = 0
+        self._accepted = 0
+        self._refused_since_warning = 0
+        self._last_warning = -math.inf
+        self._schedule: Optional[HeadingSchedule] = None
+        self._schedule_path = ''
+        schedule_file = self.get_parameter('schedule_file').value
+        if schedule_file:
+            self._schedule_path, self._schedule = self._load(schedule_file)
+        self._model = self._build_model(values)
+        self._model.reset(self._initial_heading)
+        self._k = 0                 # outputs published since the last reset
+        self._t_prev_ns: Optional[int] = None
+        self._origin_ns: Optional[int] = None
+        self._ready_sent = False
+        self._pending_schedule = None
+
+        self._pub_heading = self.create_publisher(Float64, TOPIC_HEADING, DATA_QOS)
+        self._pub_rate = self.create_publisher(Float64, TOPIC_YAW_RATE, DATA_QOS)
+        # a volatile publisher cannot match the transient_local reader (the volatile one serves
+        # it): note that at debug level instead of rclpy's default warning
+        quiet = SubscriptionEventCallbacks(incompatible_qos=lambda _event: self.get_logger().debug(
+            f'volatile publisher on {TOPIC_COMMAND}: served by the volatile reader'))
+        self._sub_commands = [
+            self.create_subscription(Float64, TOPIC_COMMAND, self._on_command,
+                                     COMMAND_LATCHED_QOS, event_callbacks=quiet),
+            self.create_subscription(Float64, TOPIC_COMMAND, self._on_command,
+                                     COMMAND_VOLATILE_QOS)]
+        self._sub_clock = None
+        self._pub_ready = None
+        self._ready_timer = None
+        self._timer = None
+        if self._lockstep:
+            self._sub_clock = self.create_subscription(ClockMsg, TOPIC_CLOCK, self._on_clock,
+                                                       CLOCK_SUB_QOS)
+            self._pub_ready = self.create_publisher(String, TOPIC_READY, READY_QOS)
+            self._ready_timer = self.create_timer(
+                _READY_POLL_PERIOD, self._poll_ready,
+                clock=Clock(clock_type=ClockType.STEADY_TIME))
+        else:
+            self._timer = self.create_timer(values['control_period'], self._on_timer)
+
+        self.add_pre_set_parameters_callback(self._coerce_parameters)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+        source = (f'schedule {self._schedule_path} ({len(self._schedule)} commands)'
+                  if self._schedule is not None else
+                  f'heading_command {math.degrees(self._heading_command):.2f} deg')
+        self.get_logger().info(
+            f'reference model omega_n={self._model.omega_n} rad/s zeta={self._model.zeta} '
+            f'(2% settling {self._model.settling_time_2pct:.0f} s), max_rate='
+            f'{self._model.max_rate} rad/s, max_accel={self._model.max_accel} rad/s^2; '
+            f'{source}; ' + ('lockstep on /clock' if self._lockstep else
+                             f'free-running every {values["control_period"]} s'))
+
+    # ------------------------------------------------------------------------ properties
+    @property
+    def model(self) -> ReferenceModel:
+        """The reference model in use (read its state; do not step it from outside)."""
+        return self._model
+
+    @property
+    def schedule(self) -> Optional[HeadingSchedule]:
+        """The loaded schedule, or None."""
+        return self._schedule
+
+    @property
+    def override(self) -> Optional[float]:
+        """The live command (rad) that overrides the schedule, or None."""
+        return self._override
+
+    @property
+    def refused_commands(self) -> int:
+        """Number of live commands refused (not finite or out of range)."""
+        return self._refused
+
+    @property
+    def accepted_commands(self) -> int:
+        """Number of live commands taken (each sample once, whichever reader delivered it)."""
+        return self._accepted
+
+    @property
+    def ready_announced(self) -> bool:
+        """True once the lockstep readiness has been published on /lockstep/ready."""
+        return self._ready_sent
+
+    @property
+    def lockstep(self) -> bool:
+        """True in lockstep mode (read-only parameter ``lockstep``)."""
+        return self._lockstep
+
+    def command_at(self, t: float) -> float:
+        """Command in force (rad) at schedule time ``t`` (s).
+
+        Parameters
+        ----------
+        t : float
+            Schedule time (s).
+
+        Returns
+        -------
+        float
+            The live command if one was received (or ``heading_command`` was set at run time),
+            else the schedule's command at ``t`` if a schedule is loaded, else
+            ``heading_command``.
+        """
+        if self._override is not None:
+            return self._override
+        if self._schedule is not None:
+            return self._schedule.command(t)
+        return self._heading_command
+
+    # ------------------------------------------------------------------------ parameters
+    def _declare_parameters(self):
+        initial = self.declare_parameter(
+            'initial_heading', 0.0,
+            _descriptor(_DOUBLE_PARAMS['initial_heading'][1],
+                        _DOUBLE_PARAMS['initial_heading'][2])).value
+        for name, (default, text, fp_range) in _DOUBLE_PARAMS.items():
+            if name == 'initial_heading':
+                continue
+            value = float(initial) if default is None else default
+            self.declare_parameter(name, value, _descriptor(text, fp_range))
+        self.declare_parameter(
+            'schedule_file', '',
+            _descriptor("heading-command schedule YAML (path); '' = none (use heading_command). "
+                        'Relative paths: share/reference_generator/config/reference, then cwd',
+                        type_=ParameterType.PARAMETER_STRING))
+        self.declare_parameter(
+            'lockstep', False,
+            _descriptor('step on each new /clock time (deterministic lockstep) instead of a '
+                        'timer of control_period', read_only=True,
+                        type_=ParameterType.PARAMETER_BOOL))
+
+    def _coerce_parameters(self, params: List[Parameter]) -> List[Parameter]:
+        # `set_parameters` with 24 instead of 24.0: take the integer as the double it means
+        out = []
+        for p in params:
+            if p.name in _DOUBLE_PARAMS and p.type_ == Parameter.Type.INTEGER:
+                p = Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+            out.append(p)
+        return out
+
+    def _current_doubles(self) -> dict:
+        return {name: self.get_parameter(name).value for name in _DOUBLE_PARAMS}
+
+    def _validate_parameters(self, params: List[Parameter]) -> SetParametersResult:
+        new = self._current_doubles()
+        self._pending_schedule = None
+        try:
+            for p in params:
+                if p.name in _DOUBLE_PARAMS:
+                    low, high = _DOUBLE_PARAMS[p.name][2]
+                    value = p.value
+                    if not isinstance(value, float) or not math.isfinite(value) or \
+                            not (low <= value <= high):
+                        raise ValueError(f'{p.name} must be a finite number in [{low}, {high}] '
+                                         f'({_DOUBLE_PARAMS[p.name][1]}), got {value!r}')
+                    if p.name in ('omega_n', 'zeta', 'control_period') and value <= 0.0:
+                        raise ValueError(f'{p.name} must be > 0, allowed range (0, {high}], '
+                                         f'got {value!r}')
+                    new[p.name] = value
+                elif p.name == 'schedule_file':
+                    if not isinstance(p.value, str):
+                        raise ValueError('schedule_file must be a string (path, or empty)')
+                    if p.value:
+                        self._pending_schedule = self._load(p.value, new['initial_heading'])
+            if any(p.name in ('omega_n', 'zeta', 'max_rate', 'max_accel') for p in params):
+                self._build_model(new)
+        except ValueError as err:
+            self.get_logger().warning(f'parameter change refused: {err}')
+            return SetParametersResult(successful=False, reason=str(err))
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, params: List[Parameter]):
+        names = {p.name for p in params}
+        values = self._current_doubles()
+        if names & {'omega_n', 'zeta', 'max_rate', 'max_accel'}:
+            self._rebuild_model(values)
+        if 'initial_heading' in names:
+            self._initial_heading = float(values['initial_heading'])
+            if self._schedule is not None:
+                self._schedule = self._schedule.with_initial_heading(self._initial_heading)
+            if self._k == 0:
+                self._model.reset(self._initial_heading)
+        if 'heading_command' in names:
+            self._heading_command = float(values['heading_command'])
+            self._override = self._heading_command
+            self.get_logger().info(
+                f'heading_command set: course {math.degrees(self._heading_command):.2f} deg '
+                'from now on')
+        if 'schedule_file' in names:
+            pending, self._pending_schedule = self._pending_schedule, None
+            self._override = None
+            if pending is None:
+                self._schedule, self._schedule_path = None, ''
+                self.get_logger().info('schedule removed: heading_command '
+                                       f'{math.degrees(self._heading_command):.2f} deg in force')
+            else:
+                self._schedule_path, self._schedule = pending
+                self.get_logger().info(f'schedule {self._schedule_path} loaded '
+                                       f'({len(self._schedule)} commands), now in force')
+        if 'control_period' in names and self._timer is not None:
+            self.destroy_timer(self._timer)
+            self._timer = self.create_timer(values['control_period'], self._on_timer)
+
+    def _load(self, schedule_file: str, initial_heading: Optional[float] = None):
+        path = resolve_schedule_path(schedule_file)
+        initial = self._initial_heading if initial_heading is None else initial_heading
+        return path, load_schedule(path, initial_heading=initial)
+
+    @staticmethod
+    def _build_model(values: dict) -> ReferenceModel:
+        return ReferenceModel(omega_n=values['omega_n'], zeta=values['zeta'],
+                              max_rate=values['max_rate'] or None,
+                              max_accel=values['max_accel'] or None)
+
+    def _rebuild_model(self, values: dict):
+        old = self._model
+        model = self._build_model(values)
+        r = old.r_d
+        if model.max_rate is not None and abs(r) > model.max_rate:
+            limited = math.copysign(model.max_rate, r)
+            self.get_logger().warning(
+                f'new max_rate {model.max_rate} rad/s is below the current |r_d| = {abs(r)} '
+                f'rad/s: r_d set to {limited} rad/s')
+            r = limited
+        model.reset(old.psi_d_unwrapped, r)
+        self._model = model
+        self.get_logger().info(f'reference model now {model!r}')
+
+    # ------------------------------------------------------------------------ inputs
+    def _on_command(self, msg: Float64, info):
+        key = None
+        if isinstance(info, dict):
+            stamp = info.get('source_timestamp')
+            sequence = info.get('publication_sequence_number')
+            if stamp and sequence is not None:
+                key = (int(stamp), int(sequence))
+        if key is not None and self._last_command_key is not None and \
+                key <= self._last_command_key:
+            return   # the same sample through the other reader, or an older one
+        value = msg.data
+        if not (math.isfinite(value) and abs(value) <= MAX_HEADING_COMMAND):
+            self._refuse(value)
+            if key is not None:
+                self._last_command_key = key
+            return
+        if key is not None:
+            self._last_command_key = key
+        self._override = float(value)
+        self._accepted += 1
+        self.get_logger().info(f'live command on {TOPIC_COMMAND}: course '
+                               f'{math.degrees(value):.2f} deg from now on (overrides the '
+                               'schedule)')
+
+    def _refuse(self, value: float):
+        self._refused += 1
+        self._refused_since_warning += 1
+        now = time.monotonic()
+        if now - self._last_warning >= _WARN_PERIOD:
+            extra = (f' ({self._refused_since_warning - 1} more refused since the last warning)'
+                     if self._refused_since_warning > 1 else '')
+            self.get_logger().warning(
+                f'{TOPIC_COMMAND} refused: {value!r} is not a heading; allowed: a finite angle '
+                f'in [-{MAX_HEADING_COMMAND:.6f}, {MAX_HEADING_COMMAND:.6f}] rad; the reference '
+                f'state is unchanged{extra}')
+            self._last_warning = now
+            self._refused_since_warning = 0
+
+    def _poll_ready(self):
+        if self._ready_sent:
+            return
+        if self._sub_clock.get_publisher_count() < 1:
+            return
+        self._pub_ready.publish(String(data=self.get_name()))
+        self._ready_sent = True
+        self._ready_timer.cancel()
+        self.destroy_timer(self._ready_timer)
+        self._ready_timer = None
+        self.get_logger().info(f'lockstep: /clock has a publisher, announced '
+                               f'{self.get_name()!r} on {TOPIC_READY}')
+
+    # ------------------------------------------------------------------------ stepping
+    def _on_clock(self, msg: ClockMsg):
+        t_ns = int(msg.clock.sec) * 1_000_000_000 + int(msg.clock.nanosec)
+        prev = self._t_prev_ns
+        if prev is not None and t_ns == prev:
+            return          # not a new time: no output
+        if prev is not None and t_ns < prev:
+            self.get_logger().warning(
+                f'/clock went back from {prev / 1e9} s to {t_ns / 1e9} s: simulation '
+                'restarted, reference reset')
+            self._restart()
+        # integer nanoseconds / 1e9: 0.1 s steps give dt == 0.1 exactly
+        dt = 0.0 if self._k == 0 else (t_ns - self._t_prev_ns) / 1e9
+        self._advance(t_ns, dt, schedule_origin_ns=0)
+
+    def _on_timer(self):
+        now_ns = self.get_clock().now().nanoseconds
+        if self._origin_ns is None:
+            use_sim = bool(self.get_parameter('use_sim_time').value)
+            self._origin_ns = 0 if use_sim else now_ns
+        self._advance(now_ns, float(self.get_parameter('control_period').value),
+                      schedule_origin_ns=self._origin_ns)
+
+    def _restart(self):
+        self._model.reset(self._initial_heading)
+        self._k = 0
+        self._t_prev_ns = None
+
+    def _advance(self, t_ns: int, dt: float, schedule_origin_ns: int):
+        if self._k == 0:
+            self._model.reset(self._initial_heading)
+        else:
+            t_sched = (self._t_prev_ns - schedule_origin_ns) / 1e9
+            self._model.step(self.command_at(t_sched), dt)
+        self._t_prev_ns = t_ns
+        self._k += 1
+        self._pub_heading.publish(Float64(data=self._model.psi_d))
+        self._pub_rate.publish(Float64(data=self._model.r_d))
+
+
+def main(args=None):
+    """Entry point of ``ros2 run reference_generator reference_generator``.
+
+    Returns
+    -------
+    int
+        0 on a normal end (Ctrl-C or external shutdown), 2 if the start-up parameters are
+        invalid.
+    """
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = ReferenceGeneratorNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ValueError, ParameterException) as err:   # bad start-up parameters: one line
+        hint = (' (write doubles with a decimal point, e.g. -p omega_n:=0.004, -p max_rate:=0.0)'
+                if isinstance(err, InvalidParameterTypeException) else '')
+        print(f'reference_generator: error: {err}{hint}', flush=True)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
