@@ -279,7 +279,7 @@ class ReferenceModel:
 
     @property
     def settling_time_2pct(self) -> float:
-        """2 % settling time (s) of the unlimited model's step response, see :func:`settling_time`."""
+        """2 % settling time (s) of the unlimited model's step response (:func:`settling_time`)."""
         return settling_time(self._omega_n, self._zeta, 0.02)
 
     # --------------------------------------------------------------------- methods

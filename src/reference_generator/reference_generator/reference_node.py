@@ -1,7 +1,8 @@
 """reference_generator node: desired heading psi_d and yaw rate r_d for the autopilot.
 
 A thin shell around :class:`reference_generator.model.ReferenceModel` and
-:class:`reference_generator.schedule.HeadingSchedule` (docs/design.md, docs/reference_generator.md).
+:class:`reference_generator.schedule.HeadingSchedule` (see docs/design.md and
+docs/reference_generator.md).
 
 Topics (QoS of docs/design.md)
 ------------------------------

@@ -29,7 +29,7 @@ from __future__ import annotations
 import bisect
 import math
 import os
-from typing import Iterable, List, Sequence, Tuple
+from typing import Iterable, List, Tuple
 
 __all__ = [
     'HeadingSchedule',
