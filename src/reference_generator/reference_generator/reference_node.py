@@ -36,7 +36,6 @@ otherwise the seconds since the first output.
 from __future__ import annotations
 
 import math
-import os
 import time
 from typing import List, Optional
 
@@ -54,7 +53,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, String
 
 from reference_generator.model import DEFAULT_OMEGA_N, DEFAULT_ZETA, ReferenceModel
-from reference_generator.schedule import HeadingSchedule, load_schedule
+from reference_generator.schedule import HeadingSchedule, load_schedule, resolve_schedule_path
 
 __all__ = [
     'ReferenceGeneratorNode', 'main', 'resolve_schedule_path', 'DATA_QOS', 'CLOCK_SUB_QOS',
@@ -116,59 +115,6 @@ _DOUBLE_PARAMS = {
                               'time; default: initial_heading', (-MAX_HEADING_COMMAND,
                                                                  MAX_HEADING_COMMAND)),
 }
-
-
-def _share_config_dir() -> Optional[str]:
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        return os.path.join(get_package_share_directory(PACKAGE), 'config', 'reference')
-    except Exception:   # package not installed / not on AMENT_PREFIX_PATH
-        return None
-
-
-def _source_config_dir() -> str:
-    here = os.path.dirname(os.path.abspath(__file__))
-    return os.path.normpath(os.path.join(here, '..', '..', '..', 'config', 'reference'))
-
-
-def resolve_schedule_path(path: str) -> str:
-    """Find a schedule file.
-
-    Parameters
-    ----------
-    path : str
-        Absolute path, or a path relative to (in this order) the package share directory
-        ``share/reference_generator/config/reference``, the current working directory, and
-        (when running from the source tree) the repository's ``config/reference``.
-
-    Returns
-    -------
-    str
-        The path of an existing file.
-
-    Raises
-    ------
-    ValueError
-        If ``path`` is empty or no candidate exists; the message lists the places searched.
-    """
-    path = os.path.expanduser(str(path))
-    if not path:
-        raise ValueError('schedule_file is empty')
-    if os.path.isabs(path):
-        if os.path.isfile(path):
-            return path
-        raise ValueError(f'schedule_file {path!r}: no such file')
-    candidates = []
-    share = _share_config_dir()
-    if share is not None:
-        candidates.append(os.path.join(share, path))
-    candidates.append(os.path.join(os.getcwd(), path))
-    if os.path.isdir(_source_config_dir()):
-        candidates.append(os.path.join(_source_config_dir(), path))
-    for candidate in candidates:
-        if os.path.isfile(candidate):
-            return candidate
-    raise ValueError(f'schedule_file {path!r}: not found in {", ".join(candidates)}')
 
 
 def _descriptor(description: str, fp_range=None, read_only: bool = False,

@@ -141,8 +141,10 @@ class TankerSimNode(Node):
         self._extra_commands = 0
         self._failsafe_steps = 0
         self._start_wall = time.monotonic()
+        self._run_start_wall = None if p['lockstep'] else self._start_wall
         self._finished = False
         self._pending_publish = False
+        self._flow_suspended = False
 
         if p['lockstep']:
             self._poll = self.create_timer(0.002, self._lockstep_poll, clock=self._steady)
@@ -153,6 +155,19 @@ class TankerSimNode(Node):
             self._free_timer = self.create_timer(period, self._free_tick, clock=self._steady)
             self._publish_step()
         self._publish_status()
+        if p['progress_period'] > 0.0:
+            self._progress_timer = self.create_timer(p['progress_period'], self._log_progress,
+                                                     clock=self._steady)
+
+    def _log_progress(self):
+        if self._state != 'running':
+            return
+        wall = time.monotonic() - (self._run_start_wall or time.monotonic())
+        duration = self.get_parameter('duration').value
+        total = f' / {duration:.0f}' if duration > 0 else ''
+        rtf = self.plant.time / wall if wall > 0 else 0.0
+        self.get_logger().info(f'progress: sim t = {self.plant.time:.0f}{total} s, '
+                               f'real-time factor {rtf:.0f}')
 
     # -- parameters --------------------------------------------------------------------------------
     def _declare(self):
@@ -213,6 +228,9 @@ class TankerSimNode(Node):
                                     '/recorder/progress; 0 = off', int_range=[
                                         IntegerRange(from_value=0, to_value=100000, step=1)],
                                     read_only=True))
+        d('progress_period', 0.0, desc('wall s between progress log lines (sim time, real-time '
+                                        'factor); 0 = none', _float_range(0.0, 3600.0),
+                                        read_only=True))
         d('flow_control_timeout', 5.0, desc('wall s to wait for the recorder before going on',
                                              _float_range(0.01, 3600.0)))
 
@@ -221,7 +239,7 @@ class TankerSimNode(Node):
               'integration_step', 'integration_method', 'control_period', 'publish_clock',
               'lockstep', 'lockstep_peers', 'start_timeout', 'command_timeout', 'failsafe',
               'real_time_factor', 'duration', 'exit_on_finish', 'max_lead_steps',
-              'flow_control_timeout')
+              'flow_control_timeout', 'progress_period')
 
     def _params(self) -> dict:
         values = {name: self.get_parameter(name).value for name in self._NAMES}
@@ -324,6 +342,9 @@ class TankerSimNode(Node):
 
     def _on_progress(self, msg: ClockMsg):
         self._progress_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
+        if self._flow_suspended:
+            self._flow_suspended = False
+            self.get_logger().info('recorder reports again: flow control resumed')
 
     # -- stepping ----------------------------------------------------------------------------------
     def _lockstep_poll(self):
@@ -332,7 +353,9 @@ class TankerSimNode(Node):
             peers = set(self.get_parameter('lockstep_peers').value)
             if peers <= self._ready_peers and self._sub_cmd.get_publisher_count() >= 1:
                 self._state = 'running'
-                self.get_logger().info('lockstep: all peers ready, starting at t = 0 s')
+                self._run_start_wall = now
+                self.get_logger().info(f'lockstep: all peers ready after {now - self._start_wall:.2f}'
+                                       ' s, starting at t = 0 s')
                 self._publish_status()
                 self._publish_step()
             elif now - self._start_wall > self.get_parameter('start_timeout').value:
@@ -347,8 +370,12 @@ class TankerSimNode(Node):
             if self._flow_ok() or now - self._flow_wait_start > \
                     self.get_parameter('flow_control_timeout').value:
                 if not self._flow_ok():
-                    self.get_logger().warning('recorder progress late: going on without it',
-                                              throttle_duration_sec=5.0)
+                    # the recorder is gone or stuck: do not wait for it at every step
+                    self._flow_suspended = True
+                    self.get_logger().error(
+                        f'no /recorder/progress for {self.get_parameter("flow_control_timeout").value}'
+                        ' s: flow control suspended until the recorder reports again')
+                    self._publish_status()
                 self._pending_publish = False
                 self._publish_step()
             return
@@ -401,7 +428,7 @@ class TankerSimNode(Node):
 
     def _flow_ok(self) -> bool:
         lead = self.get_parameter('max_lead_steps').value
-        if lead <= 0:
+        if lead <= 0 or self._flow_suspended:
             return True
         period_ns = round(self.get_parameter('control_period').value * 1e9)
         needed = self.plant.time_ns - lead * period_ns
@@ -445,9 +472,10 @@ class TankerSimNode(Node):
         self._state = 'failed' if failed else 'finished'
         self._reason = reason
         self._awaiting_command = False
+        run_wall = time.monotonic() - (self._run_start_wall or self._start_wall)
         (self.get_logger().error if failed else self.get_logger().info)(
-            f'{reason} (t = {self.plant.time:.3f} s, wall {time.monotonic() - self._start_wall:.2f}'
-            f' s, fail-safe steps {self._failsafe_steps}, refused commands {self._rejected})')
+            f'{reason} (t = {self.plant.time:.3f} s, wall {run_wall:.2f} s since step 0, '
+            f'fail-safe steps {self._failsafe_steps}, refused inputs {self._rejected})')
         self._publish_status()
         self._finished = True
 
@@ -467,6 +495,7 @@ class TankerSimNode(Node):
                 'failsafe_mode': self.get_parameter('failsafe').value,
                 'failsafe_steps': self._failsafe_steps,
                 'refused_inputs': self._rejected, 'extra_commands': self._extra_commands,
+                'flow_control_suspended': self._flow_suspended,
                 'reason': self._reason}
 
     def _publish_status(self):

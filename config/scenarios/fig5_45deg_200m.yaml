@@ -1,0 +1,69 @@
+# Paper Fig. 5: 45 deg course change at 200 m depth.
+# ROS 2 parameter file: every node reads its own section (and /**) through --params-file, so
+# this file also works with `ros2 run <package> <executable> --ros-args --params-file <file>`.
+# Units are SI (rad, rad/s, m, s, rpm); degrees appear only in comments and in `scenario`.
+/**:
+  ros__parameters:
+    use_sim_time: true
+    lockstep: true
+    control_period: 1.0              # s, the same for every node
+scenario:
+  ros__parameters:
+    name: fig5_45deg_200m
+    description: "Paper Fig. 5: 45 deg course change in deep water (200 m)"
+    settling_band_deg: 1.0           # settling time: heading within 1 deg of the command
+tanker_sim:
+  ros__parameters:
+    depth: 200.0                     # m, deep: z = 0.10
+    duration: 3000.0                 # s
+    initial_state: [8.23, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 80.0]   # u v r x y psi delta n
+    integration_step: 0.1            # s, RK4
+    integration_method: rk4
+    rudder_limit: 0.6108652381980153       # 35 deg (paper)
+    rudder_rate_limit: 0.04066617157146788 # 2.33 deg/s
+    shaft_speed_command: 80.0        # rpm
+    lockstep_peers: [reference_generator, fuzzy_autopilot, recorder]
+    max_lead_steps: 20               # recorder flow control
+    command_timeout: 5.0             # wall s without a command before the fail-safe
+    exit_on_finish: true
+reference_generator:
+  ros__parameters:
+    omega_n: 0.003                   # rad/s: 2 % settling in 1945 s (paper: ~2000 s)
+    zeta: 1.0
+    initial_heading: 0.0
+    heading_command: 0.7853981633974483   # 45 deg
+fuzzy_autopilot:
+  ros__parameters:
+    controller_file: paper_printed.yaml
+    rudder_limit: 0.6108652381980153       # 35 deg
+recorder:
+  ros__parameters:
+    # output: set by scripts/run_scenario.sh (-p output:=<run dir>/bag)
+    topics:
+      - /clock
+      - /tanker/heading
+      - /tanker/yaw_rate
+      - /tanker/rudder_angle
+      - /tanker/speed
+      - /tanker/depth
+      - /tanker/pose
+      - /tanker/twist
+      - /tanker/status
+      - /tanker/rudder_command
+      - /reference/heading
+      - /reference/yaw_rate
+      - /autopilot/diagnostics
+    topic_types:
+      - rosgraph_msgs/msg/Clock
+      - std_msgs/msg/Float64
+      - std_msgs/msg/Float64
+      - std_msgs/msg/Float64
+      - std_msgs/msg/Float64
+      - std_msgs/msg/Float64
+      - geometry_msgs/msg/PoseStamped
+      - geometry_msgs/msg/TwistStamped
+      - std_msgs/msg/String
+      - std_msgs/msg/Float64
+      - std_msgs/msg/Float64
+      - std_msgs/msg/Float64
+      - std_msgs/msg/Float64MultiArray

@@ -1,0 +1,148 @@
+#!/usr/bin/env bash
+# Run one scenario through the three ROS 2 nodes and record it to a rosbag2 MCAP bag.
+#
+#   scripts/run_scenario.sh SCENARIO [--output DIR] [--no-record] [--quiet]
+#
+# SCENARIO is a file or a name in config/scenarios (e.g. fig4_45deg_24m). The nodes are the
+# executables `ros2 run` would start (install/lib/<package>/<executable>), each a process of its
+# own with the scenario as --params-file, on a private ROS_DOMAIN_ID and localhost discovery.
+# The script waits for the scenario's end, shows progress, stops every child cleanly (also on
+# Ctrl-C or when a node dies), then writes figures and metrics.json next to the bag and prints a
+# summary. Exit code: 0 on success, 1 if a node failed, 130 on Ctrl-C, 2 on bad usage.
+set -uo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+
+usage() { sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 2; }
+scenario=""; out=""; record=1; quiet=0
+while (($#)); do
+  case $1 in
+    --output) out=${2:?--output needs a directory}; shift 2 ;;
+    --no-record) record=0; shift ;;
+    --quiet) quiet=1; shift ;;
+    -h|--help) usage ;;
+    -*) echo "run_scenario: unknown option $1" >&2; exit 2 ;;
+    *) [[ -z $scenario ]] || { echo "run_scenario: one scenario only" >&2; exit 2; }
+       scenario=$1; shift ;;
+  esac
+done
+[[ -n $scenario ]] || usage
+[[ -x $root/install/lib/tanker_sim/tanker_sim ]] || {
+  echo "run_scenario: install/ is missing: run scripts/setup.sh first" >&2; exit 2; }
+
+source "$root/scripts/env.sh"
+source "$root/scripts/ros_domain.sh" || exit 1
+py="$root/.venv/bin/python"
+
+# the scenario: resolve and check it before anything starts (one-line error)
+scenario_file=$("$py" - "$scenario" <<'EOF'
+import sys
+from tanker_sim.scenario import load_scenario
+try:
+    s = load_scenario(sys.argv[1])
+except ValueError as err:
+    print(f'run_scenario: error: {err}', file=sys.stderr); sys.exit(1)
+print(s.path); print(s.name); print(s.duration)
+EOF
+) || exit 1
+{ read -r scenario_path; read -r name; read -r duration; } <<<"$scenario_file"
+
+out=${out:-$root/results/$name-$(date +%Y%m%d-%H%M%S)}
+if [[ -e $out/bag ]]; then echo "run_scenario: $out/bag exists; refusing to overwrite it" >&2; exit 2; fi
+mkdir -p "$out/logs" || exit 1
+bag="$out/bag"
+
+declare -A pids=()
+stopping=0
+start() {   # start NAME PKG EXE [ros args...]
+  local name=$1 pkg=$2 exe=$3; shift 3
+  "$root/install/lib/$pkg/$exe" --ros-args --params-file "$scenario_path" "$@" \
+    >"$out/logs/$name.log" 2>&1 &
+  pids[$name]=$!
+}
+alive() { kill -0 "$1" 2>/dev/null; }
+stop_all() {  # SIGINT, then SIGTERM, then SIGKILL; never leaves a child behind
+  local name pid deadline
+  for sig in INT TERM KILL; do
+    local left=0
+    for name in "${!pids[@]}"; do
+      pid=${pids[$name]}
+      if alive "$pid"; then kill -s "$sig" "$pid" 2>/dev/null; left=1; fi
+    done
+    ((left)) || break
+    deadline=$((SECONDS + 10))
+    while ((SECONDS < deadline)); do
+      left=0
+      for name in "${!pids[@]}"; do alive "${pids[$name]}" && left=1; done
+      ((left)) || break
+      sleep 0.1
+    done
+    ((left)) && [[ $sig != KILL ]] && echo "run_scenario: children ignored SIG$sig, escalating" >&2
+  done
+  for name in "${!pids[@]}"; do wait "${pids[$name]}" 2>/dev/null; done
+}
+on_signal() {
+  ((stopping)) && return
+  stopping=1
+  echo; echo "run_scenario: interrupted, stopping every node" >&2
+  stop_all
+  echo "run_scenario: stopped; partial results in $out" >&2
+  exit 130
+}
+trap on_signal INT TERM
+trap 'stop_all' EXIT
+
+wall0=$(date +%s.%N)
+peers="[reference_generator, fuzzy_autopilot]"
+if ((record)); then
+  start recorder tanker_sim recorder -p "output:=$bag"
+  peers="[reference_generator, fuzzy_autopilot, recorder]"
+fi
+start reference_generator reference_generator reference_generator
+start fuzzy_autopilot fuzzy_autopilot fuzzy_autopilot
+if ((record)); then
+  start tanker_sim tanker_sim tanker_sim -p progress_period:=0.5 -p exit_on_finish:=true
+else
+  start tanker_sim tanker_sim tanker_sim -p progress_period:=0.5 -p exit_on_finish:=true \
+    -p "lockstep_peers:=$peers" -p max_lead_steps:=0
+fi
+((quiet)) || echo "run_scenario: $name ($duration s of sim time) on ROS_DOMAIN_ID=$ROS_DOMAIN_ID, logs in $out/logs"
+
+plant_pid=${pids[tanker_sim]}
+status=0
+while alive "$plant_pid"; do
+  for n in "${!pids[@]}"; do
+    if [[ $n != tanker_sim ]] && ! alive "${pids[$n]}"; then
+      wait "${pids[$n]}"; code=$?
+      echo; echo "run_scenario: $n died (exit $code); see $out/logs/$n.log:" >&2
+      tail -n 5 "$out/logs/$n.log" >&2
+      status=1; break 2
+    fi
+  done
+  if ((!quiet)); then
+    line=$(grep -a 'progress:' "$out/logs/tanker_sim.log" 2>/dev/null | tail -n 1)
+    [[ -n $line ]] && printf '\r  %s   ' "${line#*progress: }" >&2
+  fi
+  sleep 0.2
+done
+if ((status == 0)); then
+  wait "$plant_pid"; code=$?
+  ((quiet)) || echo >&2
+  if ((code != 0)); then
+    echo "run_scenario: tanker_sim failed (exit $code):" >&2
+    tail -n 5 "$out/logs/tanker_sim.log" >&2
+    status=1
+  fi
+fi
+stop_all
+trap - EXIT
+wall=$("$py" -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.2f}')" "$wall0" "$(date +%s.%N)")
+if ((status != 0)); then
+  echo "run_scenario: run failed; logs in $out/logs" >&2
+  exit 1
+fi
+if ((record)); then
+  "$py" "$root/scripts/analyze_run.py" "$bag" --scenario "$scenario_path" --output "$out" \
+    --wall-time "$wall" || exit 1
+else
+  echo "run_scenario: finished in $wall s (not recorded)"
+fi

@@ -1,0 +1,219 @@
+"""fuzzy_autopilot node: heading and reference in, rudder command out.
+
+A thin shell around :class:`fuzzy_autopilot.controller.HeadingAutopilot`. Topics, QoS and the
+lockstep protocol are those of ``docs/design.md``.
+
+Run: ``ros2 run fuzzy_autopilot fuzzy_autopilot --ros-args -p controller_file:=pid.yaml``.
+"""
+from __future__ import annotations
+
+import math
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, String
+
+from fuzzy_autopilot.controller import AutopilotOutput, HeadingAutopilot, load_controller
+
+__all__ = ['FuzzyAutopilotNode', 'main']
+
+_DATA_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+_INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                        reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
+_LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+#: Inputs: key -> (topic, what a person reads in a log line).
+INPUTS = {
+    'psi': ('tanker/heading', 'ship heading (rad)'),
+    'r': ('tanker/yaw_rate', 'ship yaw rate (rad/s)'),
+    'psi_d': ('reference/heading', 'desired heading (rad)'),
+    'r_d': ('reference/yaw_rate', 'desired yaw rate (rad/s)'),
+}
+#: Largest |value| taken as a heading or yaw rate at all; anything bigger is a sender's error.
+_INPUT_BOUNDS = {'psi': 1e3, 'r': 10.0, 'psi_d': 1e3, 'r_d': 10.0}
+
+
+def _range(lo, hi):
+    return [FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)]
+
+
+class FuzzyAutopilotNode(Node):
+    """The autopilot: a Mamdani fuzzy controller (or the PID baseline) in a ROS node.
+
+    Every keyword argument goes to :class:`rclpy.node.Node` (``context=``,
+    ``parameter_overrides=`` ...).
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__('fuzzy_autopilot', **kwargs)
+        d = self.declare_parameter
+        d('controller_file', 'paper_printed.yaml', ParameterDescriptor(
+            description='controller: a YAML (fuzzy or pid) or MATLAB .fis file; a bare name is '
+                        'looked up in config/controllers of the package'))
+        d('control_period', 1.0, ParameterDescriptor(
+            description='control period (s) on the ROS clock (free-running mode)',
+            floating_point_range=_range(1e-3, 100.0)))
+        d('rudder_limit', math.radians(35.0), ParameterDescriptor(
+            description='largest rudder command |delta_c| (rad); paper: 35 deg',
+            floating_point_range=_range(1e-3, math.pi / 2)))
+        for name, what in (('gain_heading_error', 'heading-error'),
+                           ('gain_heading_rate_error', 'heading-rate-error'),
+                           ('gain_output', 'output')):
+            d(name, 1.0, ParameterDescriptor(
+                description=f'multiplier on the controller file\'s {what} gain (fuzzy only)',
+                floating_point_range=_range(0.0, 1e6)))
+        d('input_timeout', 5.0, ParameterDescriptor(
+            description='no command from an input older than this (s, ROS clock)',
+            floating_point_range=_range(1e-3, 3600.0)))
+        d('lockstep', False, ParameterDescriptor(
+            description='one command per fresh set of the four inputs (deterministic loop)',
+            read_only=True))
+
+        self.autopilot = self._make_autopilot(self._values())
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_post_set_parameters_callback(self._after_set_parameters)
+
+        self._pub_cmd = self.create_publisher(Float64, 'tanker/rudder_command', _DATA_QOS)
+        self._pub_diag = self.create_publisher(Float64MultiArray, 'autopilot/diagnostics',
+                                               _DATA_QOS)
+        self._cmd_msg = Float64()
+        self._diag_msg = Float64MultiArray()
+        self._diag_msg.layout.dim = [MultiArrayDimension(
+            label=','.join(AutopilotOutput.DIAGNOSTIC_LABELS),
+            size=len(AutopilotOutput.DIAGNOSTIC_LABELS),
+            stride=len(AutopilotOutput.DIAGNOSTIC_LABELS))]
+        self._value = {}
+        self._stamp = {}
+        self._fresh = set()
+        self.rejected = 0
+        self.commands = 0
+        self._subs = [self.create_subscription(
+            Float64, topic, lambda msg, k=key: self._on_input(k, msg), _INPUT_QOS)
+            for key, (topic, _) in INPUTS.items()]
+        self._lockstep = self.get_parameter('lockstep').value
+        if self._lockstep:
+            self._pub_ready = self.create_publisher(String, '/lockstep/ready', _LATCHED_QOS)
+            self._ready_timer = self.create_timer(
+                0.01, self._announce_when_matched, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        else:
+            self._timer = self.create_timer(self.get_parameter('control_period').value,
+                                            self._on_timer)
+        self.get_logger().info(
+            f'controller {self.get_parameter("controller_file").value} '
+            f'({"fuzzy" if self.autopilot.is_fuzzy else "pid"}), '
+            f'{"lockstep" if self._lockstep else "timer"} mode')
+
+    # -- parameters --------------------------------------------------------------------------------
+    _NAMES = ('controller_file', 'control_period', 'rudder_limit', 'gain_heading_error',
+              'gain_heading_rate_error', 'gain_output', 'input_timeout', 'lockstep')
+
+    def _values(self) -> dict:
+        return {name: self.get_parameter(name).value for name in self._NAMES}
+
+    @staticmethod
+    def _make_autopilot(p: dict) -> HeadingAutopilot:
+        law = load_controller(p['controller_file'])
+        return HeadingAutopilot(law, p['rudder_limit'], (p['gain_heading_error'],
+                                                          p['gain_heading_rate_error'],
+                                                          p['gain_output']))
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        new = self._values()
+        new.update({p.name: p.value for p in params})
+        try:
+            self._candidate = self._make_autopilot(new)
+        except ValueError as err:
+            self.get_logger().warning(f'parameter change refused: {err}')
+            return SetParametersResult(successful=False, reason=str(err))
+        return SetParametersResult(successful=True)
+
+    def _after_set_parameters(self, params):
+        self.autopilot = self._candidate
+        names = {p.name for p in params}
+        if 'control_period' in names and not self._lockstep:
+            self._timer.cancel()
+            self.destroy_timer(self._timer)
+            self._timer = self.create_timer(self.get_parameter('control_period').value,
+                                            self._on_timer)
+        if 'controller_file' in names:
+            self.get_logger().info(f'controller now {self.get_parameter("controller_file").value}')
+
+    # -- inputs ------------------------------------------------------------------------------------
+    def _on_input(self, key: str, msg: Float64):
+        value = msg.data
+        if not (isinstance(value, float) and math.isfinite(value)) \
+                or abs(value) > _INPUT_BOUNDS[key]:
+            self.rejected += 1
+            topic, what = INPUTS[key]
+            self.get_logger().warning(
+                f'{topic} refused: {what} must be finite and within +-{_INPUT_BOUNDS[key]:g}, '
+                f'got {value!r}', throttle_duration_sec=1.0)
+            return
+        self._value[key] = value
+        self._stamp[key] = self.get_clock().now().nanoseconds
+        self._fresh.add(key)
+        if self._lockstep and len(self._fresh) == len(INPUTS):
+            self._fresh.clear()
+            self._control()
+
+    def _on_timer(self):
+        now = self.get_clock().now().nanoseconds
+        timeout_ns = self.get_parameter('input_timeout').value * 1e9
+        missing = [INPUTS[k][0] for k in INPUTS if k not in self._stamp]
+        stale = [INPUTS[k][0] for k in INPUTS
+                 if k in self._stamp and now - self._stamp[k] > timeout_ns]
+        if missing or stale:
+            self.get_logger().warning(
+                f'no rudder command: inputs missing {missing} or older than input_timeout '
+                f'{stale}', throttle_duration_sec=5.0)
+            return
+        self._control()
+
+    def _control(self):
+        v = self._value
+        out = self.autopilot.command(v['psi'], v['r'], v['psi_d'], v['r_d'],
+                                     self.get_parameter('control_period').value)
+        self._cmd_msg.data = out.rudder_command
+        self._pub_cmd.publish(self._cmd_msg)
+        self._diag_msg.data = out.as_list()
+        self._pub_diag.publish(self._diag_msg)
+        self.commands += 1
+
+    def _announce_when_matched(self):
+        if all(sub.get_publisher_count() >= 1 for sub in self._subs):
+            self._pub_ready.publish(String(data=self.get_name()))
+            self._ready_timer.cancel()
+            self.get_logger().info('lockstep: inputs matched, announced on /lockstep/ready')
+
+
+def main(args=None):
+    """Entry point of ``ros2 run fuzzy_autopilot fuzzy_autopilot``."""
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = FuzzyAutopilotNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as err:          # bad controller file or parameters: one line
+        print(f'fuzzy_autopilot: error: {err}', flush=True)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

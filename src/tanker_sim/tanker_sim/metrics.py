@@ -1,0 +1,139 @@
+"""Results of a run and their figures of merit. ROS-free (numpy only).
+
+A :class:`RunData` holds one row per control step, whether it came from a recorded bag
+(:mod:`tanker_sim.results`) or from the offline simulator (:mod:`tanker_sim.offline`).
+:func:`compute_metrics` gives the numbers of ``metrics.json``.
+"""
+from __future__ import annotations
+
+import math
+from typing import Optional
+
+import numpy as np
+
+__all__ = ['RunData', 'compute_metrics', 'wrap_array', 'settling_time']
+
+
+def wrap_array(angle):
+    """Wrap angles (rad) to [-pi, pi)."""
+    return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+class RunData:
+    """Time series of one run, SI units.
+
+    Columns (numpy arrays of equal length, one row per control step): ``t`` (s), ``psi``
+    (rad, compass, wrapped), ``r`` (rad/s), ``delta`` (rad, actual rudder), ``U`` (m/s), ``h``
+    (m, depth), ``north``, ``east`` (m), ``psi_d`` (rad), ``r_d`` (rad/s), ``delta_c`` (rad,
+    rudder command), ``e`` (rad, wrap(psi_d - psi)), ``c`` (rad/s, r_d - r), ``psi_c`` (rad,
+    heading command in force), ``sat`` (1 where the command was limited).
+    """
+
+    COLUMNS = ('t', 'psi', 'r', 'delta', 'U', 'h', 'north', 'east', 'psi_d', 'r_d', 'delta_c',
+               'e', 'c', 'psi_c', 'sat')
+
+    def __init__(self, columns: dict, sim_time_s: float, wall_time_s: float,
+                 control_steps: int, source: str = '', scenario=None):
+        lengths = {len(columns[name]) for name in self.COLUMNS}
+        if len(lengths) != 1:
+            raise ValueError(f'run columns differ in length: '
+                             f'{ {n: len(columns[n]) for n in self.COLUMNS} }')
+        self.columns = {name: np.asarray(columns[name], dtype=float) for name in self.COLUMNS}
+        self.sim_time_s = float(sim_time_s)
+        self.wall_time_s = float(wall_time_s)
+        self.control_steps = int(control_steps)
+        self.source = source
+        self.scenario = scenario
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.columns[name]
+
+    def __len__(self) -> int:
+        return len(self.columns['t'])
+
+
+def settling_time(t, psi, target, band: float, start: float = 0.0) -> float:
+    """Time (s, from ``start``) after which ``|wrap(psi - target)| <= band`` for good.
+
+    Returns ``nan`` when the heading is outside the band at the end of the run.
+    """
+    t, psi = np.asarray(t), np.asarray(psi)
+    outside = np.abs(wrap_array(psi - target)) > band
+    after = t >= start
+    if outside[-1]:
+        return float('nan')
+    idx = np.nonzero(outside & after)[0]
+    if idx.size == 0:
+        return 0.0
+    last_out = idx[-1]
+    return float(t[last_out + 1] - start)
+
+
+def compute_metrics(run: RunData, band: float = math.radians(1.0)) -> dict:
+    """Figures of merit of a run (degrees where a person reads them).
+
+    Parameters
+    ----------
+    run : RunData
+    band : float
+        Settling band (rad) around the last heading command.
+
+    Returns
+    -------
+    dict
+        ``max_abs_heading_error_deg`` and ``max_heading_error_signed_deg`` (the error of
+        largest magnitude, with its sign: e = psi_d - psi), ``max_abs_rudder_deg`` (actual
+        rudder), ``max_abs_rudder_command_deg``, ``settling_time_s`` (from the last change of
+        the heading command until the heading stays within ``band`` of it; nan if never),
+        ``iae_deg_s`` (integral of |e|), ``rudder_travel_deg`` (integral of |d delta/dt|),
+        ``mean_abs_rudder_deg``, ``steady_state_offset_deg`` (mean e over the last 10 % of the
+        run), ``heading_error_zero_crossings`` (sign changes of e beyond +-0.05 deg, a measure
+        of oscillation), ``overshoot_deg`` (largest excursion of the heading past the last
+        command, in the turn's direction), ``command_saturated_steps``, ``sim_time_s``,
+        ``wall_time_s``, ``real_time_factor``, ``control_steps``.
+    """
+    t, e, psi = run['t'], run['e'], run['psi']
+    psi_c, delta = run['psi_c'], run['delta']
+    changes = np.nonzero(np.abs(np.diff(psi_c)) > 0)[0]
+    start = float(t[changes[-1] + 1]) if changes.size else float(t[0])
+    target = float(psi_c[-1])
+    i_max = int(np.argmax(np.abs(e)))
+    before = float(psi_c[changes[-1]]) if changes.size else float(psi[0])
+    direction = math.copysign(1.0, wrap_array(target - before)) if target != before else 0.0
+    tail = t >= start
+    overshoot = max(0.0, float(np.max(direction * wrap_array(psi[tail] - target)))) \
+        if direction else 0.0
+    last = t >= t[0] + 0.9 * (t[-1] - t[0])
+    sig = e[np.abs(e) > math.radians(0.05)]
+    crossings = int(np.count_nonzero(np.diff(np.sign(sig)) != 0)) if sig.size > 1 else 0
+    deg = math.degrees
+    metrics = {
+        'max_abs_heading_error_deg': deg(float(np.max(np.abs(e)))),
+        'max_heading_error_signed_deg': deg(float(e[i_max])),
+        'max_abs_rudder_deg': deg(float(np.max(np.abs(delta)))),
+        'max_abs_rudder_command_deg': deg(float(np.max(np.abs(run['delta_c'])))),
+        'settling_time_s': settling_time(t, psi, target, band, start),
+        'settling_band_deg': deg(band),
+        'iae_deg_s': deg(float(np.trapz(np.abs(e), t))),
+        'rudder_travel_deg': deg(float(np.sum(np.abs(np.diff(delta))))),
+        'mean_abs_rudder_deg': deg(float(np.mean(np.abs(delta)))),
+        'steady_state_offset_deg': deg(float(np.mean(e[last]))),
+        'heading_error_zero_crossings': crossings,
+        'overshoot_deg': deg(overshoot),
+        'command_saturated_steps': int(np.sum(run['sat'] > 0)),
+        'final_heading_deg': deg(float(psi[-1])),
+        'final_command_deg': deg(target),
+        'sim_time_s': run.sim_time_s,
+        'wall_time_s': run.wall_time_s,
+        'real_time_factor': run.sim_time_s / run.wall_time_s if run.wall_time_s > 0 else
+        float('inf'),
+        'control_steps': run.control_steps,
+    }
+    return metrics
+
+
+def paper_limits_hold(metrics: dict, max_error_deg: float = 3.0,
+                      max_rudder_deg: float = 35.0) -> Optional[bool]:
+    """The paper's performance index: |heading error| within 3 deg, |rudder| below 35 deg."""
+    return metrics['max_abs_heading_error_deg'] <= max_error_deg and \
+        metrics['max_abs_rudder_deg'] < max_rudder_deg

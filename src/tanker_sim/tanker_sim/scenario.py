@@ -1,0 +1,170 @@
+"""Scenario files: one ROS parameter file that configures every node of a run. ROS-free.
+
+A scenario is a YAML file in ROS 2 parameter-file form, so the same file works with
+``ros2 run <pkg> <exe> --ros-args --params-file <scenario>`` on a full ROS install::
+
+    /**:                       # shared by all nodes
+      ros__parameters: {use_sim_time: true, lockstep: true, control_period: 1.0}
+    scenario:                  # read by the tools only (no node has this name)
+      ros__parameters: {name: fig4, description: "...", settling_band_deg: 1.0}
+    tanker_sim:
+      ros__parameters: {depth: 24.0, duration: 3000.0, ...}
+    reference_generator:
+      ros__parameters: {heading_command: 0.785398, ...}
+    fuzzy_autopilot:
+      ros__parameters: {controller_file: paper_printed.yaml}
+
+:data:`DEFAULTS` are the node defaults that change numbers; ``test/test_scenario.py`` checks
+that they equal what the nodes declare, so the offline simulator and the nodes agree.
+"""
+from __future__ import annotations
+
+import math
+import os
+from typing import Optional
+
+import yaml
+
+__all__ = ['Scenario', 'load_scenario', 'DEFAULTS', 'NODES', 'resolve_scenario']
+
+#: Nodes a scenario configures (section names = node names).
+NODES = ('tanker_sim', 'reference_generator', 'fuzzy_autopilot', 'recorder')
+
+#: Defaults of the parameters that the offline simulator needs (the nodes' own defaults).
+DEFAULTS = {
+    'tanker_sim': {
+        'depth': 200.0, 'depth_profile': [], 'initial_state': [8.23, 0.0, 0.0, 0.0, 0.0, 0.0,
+                                                               0.0, 80.0],
+        'rudder_limit': math.radians(35.0), 'rudder_rate_limit': math.radians(2.33),
+        'shaft_limit': 80.0, 'shaft_speed_command': 80.0, 'integration_step': 0.1,
+        'integration_method': 'rk4', 'control_period': 1.0, 'duration': 0.0,
+    },
+    'reference_generator': {
+        'omega_n': 0.003, 'zeta': 1.0, 'max_rate': 0.0, 'max_accel': 0.0,
+        'control_period': 1.0, 'initial_heading': 0.0,
+        'heading_command': None,        # None: the node's default, = initial_heading
+        'schedule_file': '',
+    },
+    'fuzzy_autopilot': {
+        'controller_file': 'paper_printed.yaml', 'control_period': 1.0,
+        'rudder_limit': math.radians(35.0), 'gain_heading_error': 1.0,
+        'gain_heading_rate_error': 1.0, 'gain_output': 1.0,
+    },
+}
+
+
+def _scenario_dirs():
+    here = os.path.dirname(os.path.abspath(__file__))
+    yield os.path.normpath(os.path.join(here, '..', '..', '..', 'config', 'scenarios'))
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        yield os.path.join(get_package_share_directory('tanker_sim'), 'config', 'scenarios')
+    except Exception:        # plain Python without the ament index: source tree only
+        return
+
+
+def resolve_scenario(name: str) -> str:
+    """Path of a scenario: an existing file as given, else ``<name>`` or ``<name>.yaml`` in
+    config/scenarios (source tree, then the installed share directory)."""
+    if os.path.isfile(name):
+        return os.path.abspath(name)
+    if not os.path.isabs(name):
+        for folder in _scenario_dirs():
+            for candidate in (name, name + '.yaml'):
+                path = os.path.join(folder, candidate)
+                if os.path.isfile(path):
+                    return path
+    raise ValueError(f'scenario {name!r} not found (a path, or a name in config/scenarios)')
+
+
+class Scenario:
+    """A loaded scenario.
+
+    Attributes
+    ----------
+    path : str
+        The file.
+    name, description : str
+        From the ``scenario`` section (name defaults to the file's stem).
+    sections : dict
+        ``{section: {parameter: value}}`` as written (``/**`` included).
+    """
+
+    def __init__(self, path: str, sections: dict):
+        self.path = path
+        self.sections = sections
+        meta = sections.get('scenario', {})
+        self.name = str(meta.get('name', os.path.splitext(os.path.basename(path))[0]))
+        self.description = str(meta.get('description', ''))
+        self.meta = meta
+
+    def node_params(self, node: str) -> dict:
+        """Parameters of ``node``: defaults, then ``/**``, then the node's own section."""
+        params = dict(DEFAULTS.get(node, {}))
+        params.update(self.sections.get('/**', {}))
+        params.update(self.sections.get(node, {}))
+        return params
+
+    @property
+    def duration(self) -> float:
+        """Sim seconds of the run (tanker_sim ``duration``), > 0."""
+        return float(self.node_params('tanker_sim')['duration'])
+
+    @property
+    def control_period(self) -> float:
+        return float(self.node_params('tanker_sim')['control_period'])
+
+    @property
+    def steps(self) -> int:
+        """Control steps of the run: the plant publishes steps 0..steps."""
+        return round(self.duration / self.control_period)
+
+
+def load_scenario(name: str) -> Scenario:
+    """Read and check a scenario file; every problem is one ValueError line."""
+    path = resolve_scenario(name)
+    try:
+        with open(path, encoding='utf-8') as handle:
+            data = yaml.safe_load(handle)
+    except (OSError, yaml.YAMLError) as err:
+        raise ValueError(f'cannot read scenario {path}: {str(err).splitlines()[0]}') from None
+    if not isinstance(data, dict) or not data:
+        raise ValueError(f'scenario {path}: must be a ROS parameter file (a mapping of node '
+                         f'names to ros__parameters)')
+    sections = {}
+    for key, body in data.items():
+        if not isinstance(body, dict) or set(body) != {'ros__parameters'} \
+                or not isinstance(body['ros__parameters'], dict):
+            raise ValueError(f'scenario {path}: section {key!r} must hold exactly '
+                             f'"ros__parameters: {{...}}"')
+        sections[str(key)] = dict(body['ros__parameters'])
+    scenario = Scenario(path, sections)
+    _check(scenario)
+    return scenario
+
+
+def _check(s: Scenario):
+    plant = s.node_params('tanker_sim')
+    where = f'scenario {s.path}'
+    for key in ('duration', 'control_period', 'integration_step', 'depth'):
+        value = plant[key]
+        if not isinstance(value, float) or not math.isfinite(value):
+            raise ValueError(f'{where}: tanker_sim.{key} must be a floating-point number '
+                             f'(write 24.0, not 24), got {value!r}')
+    if plant['duration'] <= 0.0:
+        raise ValueError(f'{where}: tanker_sim.duration must be > 0 s, got {plant["duration"]}')
+    periods = {node: float(s.node_params(node).get('control_period', s.control_period))
+               for node in ('tanker_sim', 'reference_generator', 'fuzzy_autopilot')}
+    if len(set(periods.values())) != 1:
+        raise ValueError(f'{where}: control_period must be the same for every node, got '
+                         f'{periods}')
+    steps = plant['duration'] / plant['control_period']
+    if abs(steps - round(steps)) > 1e-9 * steps:
+        raise ValueError(f'{where}: duration {plant["duration"]} s must be a whole number of '
+                         f'control periods of {plant["control_period"]} s')
+
+
+def settling_band(scenario: Optional[Scenario]) -> float:
+    """Settling band (rad) used by the metrics: ``scenario.settling_band_deg`` or 1 deg."""
+    deg = 1.0 if scenario is None else float(scenario.meta.get('settling_band_deg', 1.0))
+    return math.radians(deg)
