@@ -1,0 +1,526 @@
+"""Recorder node ``recorder``: raw subscriptions written to a rosbag2 (Jazzy, MCAP) bag.
+
+The node is a thin shell around :class:`tanker_sim.bag.BagWriter`: every message it takes from
+its subscriptions (serialized CDR, ``raw=True``) is written with
+
+* log time = the node's ROS clock ``now()`` when the callback runs (sim time with
+  ``use_sim_time: true``), never earlier than the newest ``/clock`` message already recorded;
+* publish time = the DDS source timestamp of the sample (wall clock, as rosbag2 Jazzy does);
+* MCAP sequence = the publisher's sequence number (gaps show messages lost upstream).
+
+See ``docs/recording.md`` for the parameters, topics, QoS, lockstep and flow-control contract.
+"""
+import importlib
+import signal
+import sys
+import time
+from datetime import datetime
+from typing import Dict, List, Optional
+
+import rclpy
+import rclpy.logging
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                ParameterType, SetParametersResult)
+from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
+from std_msgs.msg import String
+
+from tanker_sim.bag import BagWriter, clock_time_ns, normalize_type_name, qos_profile
+
+NODE_NAME = 'recorder'
+CLOCK_TOPIC = '/clock'
+READY_TOPIC = '/lockstep/ready'
+PROGRESS_TOPIC = '/recorder/progress'
+
+#: Topics recorded by default: every topic of docs/design.md that a node of the loop publishes.
+DEFAULT_TOPICS = [
+    '/clock',
+    '/tanker/heading', '/tanker/yaw_rate', '/tanker/rudder_angle', '/tanker/speed',
+    '/tanker/depth', '/tanker/pose', '/tanker/twist', '/tanker/status',
+    '/tanker/rudder_command',
+    '/reference/heading', '/reference/yaw_rate',
+    '/autopilot/diagnostics',
+]
+
+#: QoS of /lockstep/ready (docs/design.md).
+READY_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: QoS of /recorder/progress: reliable, keep_last(1) and transient_local, which matches every
+#: subscriber (volatile or transient_local, reliable or best effort) and hands the latest
+#: progress to a plant that subscribes late.
+PROGRESS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+_DRAIN_LIMIT = 1_000_000
+
+
+class RecorderError(RuntimeError):
+    """The recorder cannot go on (e.g. a topic type could not be discovered in time)."""
+
+
+def _descriptor(description, kind, read_only=True, **ranges):
+    if kind == ParameterType.PARAMETER_STRING_ARRAY:
+        # An empty list has no element type (rclpy takes it for a byte array): string arrays
+        # are typed dynamically and checked by the node itself.
+        return ParameterDescriptor(description=description, dynamic_typing=True,
+                                   read_only=read_only, **ranges)
+    return ParameterDescriptor(description=description, type=kind, read_only=read_only,
+                               **ranges)
+
+
+def message_class(type_name: str):
+    """The Python class of message type ``pkg/msg/Type``.
+
+    Raises
+    ------
+    ValueError
+        If the type's package is not installed or has no such message.
+    """
+    package, namespace, name = normalize_type_name(type_name).split('/')
+    try:
+        return getattr(importlib.import_module(f'{package}.{namespace}'), name)
+    except (ImportError, AttributeError):
+        raise ValueError(f'message type {type_name} is not installed '
+                         f'(no Python module {package}.{namespace}.{name})') from None
+
+
+def _string_list(node, name: str) -> List[str]:
+    value = node.get_parameter(name).value
+    if value is None or (isinstance(value, (list, tuple, bytes)) and len(value) == 0):
+        return []
+    if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+        raise ValueError(f"parameter '{name}' must be a list of strings, got {value!r}")
+    return list(value)
+
+
+def profile_of(qos) -> dict:
+    """rosbag2 offered-QoS dict (see :func:`tanker_sim.bag.qos_profile`) of an rclpy QoSProfile."""
+    return qos_profile(history=qos.history, depth=qos.depth, reliability=qos.reliability,
+                       durability=qos.durability, deadline=qos.deadline,
+                       lifespan=qos.lifespan, liveliness=qos.liveliness,
+                       liveliness_lease_duration=qos.liveliness_lease_duration,
+                       avoid_ros_namespace_conventions=qos.avoid_ros_namespace_conventions)
+
+
+class RecorderNode(Node):
+    """Record topics into a rosbag2 MCAP bag directory.
+
+    Parameters
+    ----------
+    **kwargs
+        Forwarded to :class:`rclpy.node.Node` (``context=``, ``parameter_overrides=``, ...).
+
+    Raises
+    ------
+    ValueError
+        For an invalid parameter value.
+    FileExistsError
+        If ``output`` exists (a recorder never overwrites data).
+
+    Notes
+    -----
+    ROS parameters (all read-only but ``chunk_size`` and ``chunk_interval``):
+
+    ``output`` (string)
+        Bag directory to create; '' gives ``rosbag2_YYYY_MM_DD-HH_MM_SS`` (rosbag2's default).
+    ``topics`` (string[])
+        Topics to record (default: the loop topics of docs/design.md, ``/clock`` first).
+    ``topic_types`` (string[])
+        Their types, same length; empty: discovered from the graph (``discovery_timeout``).
+    ``qos_depth`` (int, 1000)
+        History depth of the recording subscriptions.
+    ``chunk_size`` (int, 262144) / ``chunk_interval`` (double, 0.5)
+        A chunk is closed at this many bytes or this age (wall s), whichever comes first.
+    ``lockstep`` (bool, false)
+        Announce ``recorder`` on ``/lockstep/ready`` once every subscription has a publisher.
+    ``discovery_timeout`` (double, 30.0)
+        Wall seconds to wait for the types of ``topics`` to appear (0: wait forever).
+
+    The ``/clock`` subscription is created before the others (with ``use_sim_time`` the
+    TimeSource's own ``/clock`` reader comes before both), so that in one executor cycle the
+    clock is handled before the data stamped with it.
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        self._declare_parameters()
+        output = self.get_parameter('output').value
+        topics = _string_list(self, 'topics')
+        topic_types = _string_list(self, 'topic_types')
+        self._qos_depth = int(self.get_parameter('qos_depth').value)
+        chunk_size = int(self.get_parameter('chunk_size').value)
+        chunk_interval = float(self.get_parameter('chunk_interval').value)
+        self._lockstep = bool(self.get_parameter('lockstep').value)
+        self._discovery_timeout = float(self.get_parameter('discovery_timeout').value)
+        self._topics = self._validate(topics, topic_types)
+        if not isinstance(output, str):
+            raise ValueError(f"parameter 'output' must be a string, got {output!r}")
+        if not output:
+            output = datetime.now().strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._subscriptions_by_topic: Dict[str, object] = {}
+        self._pending_qos = set()
+        self._last_sequence: Dict[str, int] = {}
+        self._gaps: Dict[str, int] = {}
+        self._last_clock_ns: Optional[int] = None
+        self._ready_announced = False
+        self._closed = False
+        self.error: Optional[str] = None
+        self._writer = BagWriter(output, chunk_size=chunk_size, chunk_interval=chunk_interval,
+                                 custom_data={'recorder': 'tanker_sim.recorder_node'})
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self._progress_pub = None
+        if CLOCK_TOPIC in self._topics:
+            self._progress_pub = self.create_publisher(ClockMsg, PROGRESS_TOPIC, PROGRESS_QOS)
+        self._ready_pub = None
+        if self._lockstep:
+            self._ready_pub = self.create_publisher(String, READY_TOPIC, READY_QOS)
+        self._flush_timer = self.create_timer(chunk_interval / 5.0, self._on_flush_timer,
+                                              clock=self._steady)
+        self._discovery_timer = None
+        self._ready_timer = None
+        if all(self._topics.values()):
+            self._subscribe()
+        else:
+            self._discovery_started = time.monotonic()
+            self._discovery_timer = self.create_timer(0.05, self._on_discovery_timer,
+                                                      clock=self._steady)
+            self.get_logger().info('waiting for the types of: ' + ', '.join(
+                t for t, ty in self._topics.items() if not ty))
+        if self._lockstep:
+            self._ready_timer = self.create_timer(0.05, self._on_ready_timer,
+                                                  clock=self._steady)
+        self.get_logger().info(f'recording {len(self._topics)} topics to {self.bag_path}')
+
+    # ------------------------------------------------------------------ parameters
+
+    def _declare_parameters(self):
+        self.declare_parameter('output', '', _descriptor(
+            'Bag directory to create (must not exist); empty: rosbag2_YYYY_MM_DD-HH_MM_SS',
+            ParameterType.PARAMETER_STRING))
+        self.declare_parameter('topics', list(DEFAULT_TOPICS), _descriptor(
+            'Absolute names of the topics to record', ParameterType.PARAMETER_STRING_ARRAY))
+        self.declare_parameter('topic_types', [], _descriptor(
+            "Types of 'topics' (same length, e.g. std_msgs/msg/Float64); "
+            'empty: discovered from the ROS graph', ParameterType.PARAMETER_STRING_ARRAY))
+        self.declare_parameter('qos_depth', 1000, _descriptor(
+            'History depth (keep_last) of the recording subscriptions',
+            ParameterType.PARAMETER_INTEGER,
+            integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)]))
+        self.declare_parameter('chunk_size', 262144, _descriptor(
+            'Close an MCAP chunk when it reaches this many bytes',
+            ParameterType.PARAMETER_INTEGER, read_only=False,
+            integer_range=[IntegerRange(from_value=1024, to_value=1 << 30, step=1)]))
+        self.declare_parameter('chunk_interval', 0.5, _descriptor(
+            'Close an MCAP chunk when its oldest message is this many wall seconds old '
+            '(bounds what a hard kill can lose)',
+            ParameterType.PARAMETER_DOUBLE, read_only=False,
+            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))
+        self.declare_parameter('lockstep', False, _descriptor(
+            "Announce this node's name on /lockstep/ready once every subscription has a "
+            'publisher', ParameterType.PARAMETER_BOOL))
+        self.declare_parameter('discovery_timeout', 30.0, _descriptor(
+            'Wall seconds to wait for the types of topics without topic_types (0: forever)',
+            ParameterType.PARAMETER_DOUBLE,
+            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)]))
+
+    def _validate(self, topics: List[str], topic_types: List[str]) -> Dict[str, str]:
+        if not topics:
+            raise ValueError("parameter 'topics' is empty: nothing to record")
+        if topic_types and len(topic_types) != len(topics):
+            raise ValueError(f"parameter 'topic_types' has {len(topic_types)} entries but "
+                             f"'topics' has {len(topics)} (give one type per topic or none)")
+        result: Dict[str, str] = {}
+        for index, topic in enumerate(topics):
+            if not topic or not topic.startswith('/'):
+                raise ValueError(f"topic {topic!r} in 'topics' must be an absolute name")
+            if topic in result:
+                raise ValueError(f"topic {topic!r} appears twice in 'topics'")
+            type_name = ''
+            if topic_types:
+                try:
+                    type_name = normalize_type_name(topic_types[index])
+                except ValueError as exc:
+                    raise ValueError(f"'topic_types' for {topic}: {exc}") from None
+            result[topic] = type_name
+        if CLOCK_TOPIC in result:  # the clock first: subscriptions are created in this order
+            result = {CLOCK_TOPIC: result[CLOCK_TOPIC],
+                      **{k: v for k, v in result.items() if k != CLOCK_TOPIC}}
+        return result
+
+    def _on_set_parameters(self, parameters):
+        for parameter in parameters:
+            if parameter.name == 'chunk_size':
+                if parameter.value < 1024:
+                    return SetParametersResult(successful=False,
+                                               reason='chunk_size must be >= 1024 bytes')
+                self._writer.chunk_size = int(parameter.value)
+            elif parameter.name == 'chunk_interval':
+                if parameter.value <= 0.0:
+                    return SetParametersResult(successful=False,
+                                               reason='chunk_interval must be > 0')
+                self._writer.chunk_interval = float(parameter.value)
+                self._flush_timer.timer_period_ns = int(parameter.value / 5.0 * 1e9)
+        return SetParametersResult(successful=True)
+
+    # ------------------------------------------------------------------ properties
+
+    @property
+    def bag_path(self):
+        """The bag directory (pathlib.Path)."""
+        return self._writer.path
+
+    @property
+    def message_count(self) -> int:
+        """Messages written so far."""
+        return self._writer.message_count
+
+    def counts(self) -> Dict[str, int]:
+        """Messages written so far, per topic."""
+        return self._writer.counts()
+
+    @property
+    def subscribed(self) -> bool:
+        """True once the recording subscriptions exist (types known)."""
+        return bool(self._subscriptions_by_topic)
+
+    @property
+    def ready(self) -> bool:
+        """True once every subscription has at least one matched publisher."""
+        return self.subscribed and all(
+            s.get_publisher_count() >= 1 for s in self._subscriptions_by_topic.values())
+
+    @property
+    def ready_announced(self) -> bool:
+        """True once ``recorder`` was published on /lockstep/ready (lockstep mode)."""
+        return self._ready_announced
+
+    # ------------------------------------------------------------------ subscriptions
+
+    def _subscription_qos(self, topic: str) -> QoSProfile:
+        """Reliable + transient_local, adapted down to what the known publishers offer."""
+        offers = [info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
+        reliable = all(q.reliability != ReliabilityPolicy.BEST_EFFORT for q in offers)
+        transient = topic != CLOCK_TOPIC and all(
+            q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offers)
+        return QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=self._qos_depth,
+            reliability=ReliabilityPolicy.RELIABLE if reliable
+            else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if transient
+            else DurabilityPolicy.VOLATILE)
+
+    def _offered(self, topic: str) -> List[dict]:
+        return [profile_of(info.qos_profile)
+                for info in self.get_publishers_info_by_topic(topic)]
+
+    def _subscribe(self):
+        for topic, type_name in self._topics.items():
+            message_type = message_class(type_name)
+            self._writer.add_topic(topic, type_name, self._offered(topic))
+            self._pending_qos.add(topic)
+            if topic == CLOCK_TOPIC:
+                callback = self._on_clock
+            else:
+                def callback(data, info, _topic=topic):
+                    self._on_message(_topic, data, info)
+            events = SubscriptionEventCallbacks(
+                incompatible_qos=lambda event, _topic=topic: self._on_incompatible(
+                    _topic, event))
+            self._subscriptions_by_topic[topic] = self.create_subscription(
+                message_type, topic, callback, self._subscription_qos(topic),
+                event_callbacks=events, raw=True)
+        self.get_logger().info('subscribed to ' + ', '.join(
+            f'{t} [{ty}]' for t, ty in self._topics.items()))
+
+    def _on_incompatible(self, topic, event):
+        self.get_logger().warning(
+            f'a publisher on {topic} offers a QoS incompatible with the recorder '
+            f'(policy id {event.last_policy_kind}); its messages are not recorded')
+
+    def _on_discovery_timer(self):
+        known = dict(self.get_topic_names_and_types())
+        for topic, type_name in self._topics.items():
+            if not type_name and known.get(topic):
+                types = known[topic]
+                if len(types) > 1:
+                    self.get_logger().warning(f'{topic} has several types {types}; '
+                                              f'recording {types[0]}')
+                self._topics[topic] = normalize_type_name(types[0])
+        missing = [t for t, ty in self._topics.items() if not ty]
+        if not missing:
+            self._discovery_timer.cancel()
+            self._subscribe()
+            return
+        waited = time.monotonic() - self._discovery_started
+        if 0.0 < self._discovery_timeout <= waited:
+            self._discovery_timer.cancel()
+            self.error = (f'no publisher of {", ".join(missing)} appeared within '
+                          f'{self._discovery_timeout:g} s, so their types are unknown '
+                          "(set 'topic_types' or start the publishers first)")
+            self.get_logger().error(self.error)
+            raise RecorderError(self.error)
+
+    def _on_ready_timer(self):
+        if self.ready:
+            self._ready_pub.publish(String(data=self.get_name()))
+            self._ready_announced = True
+            self._ready_timer.cancel()
+            self.get_logger().info(f'lockstep: announced {self.get_name()!r} on {READY_TOPIC}')
+
+    def _on_flush_timer(self):
+        if not self._closed:
+            self._writer.flush_if_due()
+
+    # ------------------------------------------------------------------ messages
+
+    def _log_time(self) -> int:
+        # With sim time and /clock recorded, the recorder's sim clock is the newest /clock it
+        # has recorded (its own reliable, deep /clock reader: in a backlog each data message
+        # keeps the step it belongs to; rclpy's TimeSource reader is best effort, depth 1).
+        last = self._last_clock_ns
+        if last is not None and self._clock.ros_time_is_active:
+            return last
+        return self._clock.now().nanoseconds
+
+    def _on_message(self, topic: str, data: bytes, info: dict):
+        if topic in self._pending_qos:
+            self._pending_qos.discard(topic)
+            self._writer.set_offered_qos(topic, self._offered(topic))
+        sequence = info.get('publication_sequence_number') or 0
+        last = self._last_sequence.get(topic)
+        if last is not None and sequence > last + 1:
+            self._gaps[topic] = self._gaps.get(topic, 0) + sequence - last - 1
+        self._last_sequence[topic] = sequence
+        self._writer.write(topic, data, self._log_time(), info.get('source_timestamp'),
+                           sequence)
+
+    def sequence_gaps(self) -> Dict[str, int]:
+        """Per topic, how many publisher sequence numbers were skipped between taken messages.
+
+        With one publisher per topic this counts the messages lost before the recorder could
+        take them (e.g. a full keep_last queue); with several publishers on one topic their
+        interleaved counters make it meaningless.
+        """
+        return dict(self._gaps)
+
+    def _on_clock(self, data: bytes, info: dict, progress: bool = True):
+        try:
+            stamp = clock_time_ns(data)
+        except ValueError:
+            stamp = None
+        if stamp is not None:
+            self._last_clock_ns = stamp  # follows the clock, also back after a reset
+        self._on_message(CLOCK_TOPIC, data, info)
+        if progress and self._progress_pub is not None:
+            self._progress_pub.publish(data)  # the same rosgraph_msgs/Clock, still serialized
+
+    def _drain(self) -> int:
+        """Take and write what the subscriptions still hold (also after a context shutdown)."""
+        drained = 0
+        for topic, subscription in self._subscriptions_by_topic.items():
+            for _ in range(_DRAIN_LIMIT):
+                try:
+                    with subscription.handle:
+                        taken = subscription.handle.take_message(subscription.msg_type, True)
+                except Exception:  # the subscription is gone: nothing more to take
+                    break
+                if taken is None:
+                    break
+                data, info = taken
+                if topic == CLOCK_TOPIC:
+                    self._on_clock(data, info, progress=self.context.ok())
+                else:
+                    self._on_message(topic, data, info)
+                drained += 1
+        return drained
+
+    # ------------------------------------------------------------------ shutdown
+
+    def close(self) -> None:
+        """Write what is still queued and finalize the bag (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        drained = 0
+        try:
+            drained = self._drain()
+        finally:
+            self._writer.close()
+        counts = self._writer.counts()
+        # After a shutdown (signal) the node's logger can no longer reach /rosout.
+        logger = self.get_logger() if self.context.ok() else rclpy.logging.get_logger(
+            'tanker_sim.recorder')
+        logger.info(
+            f'bag {self.bag_path} closed: {sum(counts.values())} messages'
+            + (f' ({drained} taken at shutdown)' if drained else '') + '; '
+            + ', '.join(f'{t}: {n}' for t, n in counts.items()))
+        gaps = {t: n for t, n in self._gaps.items() if n and not self._several_publishers(t)}
+        if gaps:
+            logger.warning('publisher sequence gaps (messages dropped before the recorder '
+                           'took them): ' + ', '.join(f'{t}: {n}' for t, n in gaps.items()))
+
+    def _several_publishers(self, topic: str) -> bool:
+        try:
+            return len(self.get_publishers_info_by_topic(topic)) > 1
+        except Exception:  # graph no longer available after a shutdown
+            return False
+
+    def destroy_node(self):
+        """Finalize the bag, then destroy the node."""
+        try:
+            self.close()
+        finally:
+            super().destroy_node()
+
+
+def main(args=None) -> int:
+    """Run the recorder until SIGINT/SIGTERM, then finalize the bag; returns the exit code.
+
+    rclpy's signal handlers (installed by ``rclpy.init``) shut the context down; the executor
+    then raises (KeyboardInterrupt, ExternalShutdownException, or an RCLError when the signal
+    falls between two waits) and the ``finally`` block writes what the subscriptions still
+    hold and closes the bag (summary, footer, metadata.yaml) before ``try_shutdown``.
+
+    Python's own SIGINT handler is reset first, so that rclpy's handler does not chain to it:
+    a KeyboardInterrupt raised in the middle of a callback could lose the message being
+    written; without it SIGINT behaves as SIGTERM (context shutdown, then the executor stops).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = RecorderNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception as exc:
+        if node is not None and not node.context.ok():
+            pass  # a signal shut the context down while the executor was between waits
+        else:
+            text = str(exc).strip().splitlines()
+            detail = text[0] if text else type(exc).__name__
+            if not isinstance(exc, (ValueError, LookupError, OSError, RecorderError)):
+                detail = f'{type(exc).__name__}: {detail}'
+            print(f'[recorder] error: {detail}', file=sys.stderr)
+            code = 1
+    finally:
+        if node is not None:
+            try:
+                node.destroy_node()
+            except Exception as exc:  # report, but never hide the bag's fate
+                print(f'[recorder] error while closing the bag: {exc}', file=sys.stderr)
+                code = 1
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())
