@@ -1021,8 +1021,9 @@ def read_bag(path, *, allow_truncated: bool = False) -> BagInfo:
                     _, _, counts, _, _ = _scan(stream)
                     raise BagError(
                         f'{mcap_path}: truncated MCAP file (no footer; the recorder was '
-                        f'probably killed); {sum(counts.values())} messages in complete chunks '
-                        'can be salvaged with allow_truncated=True or recover_bag()')
+                        f'probably killed); its {sum(counts.values())} messages in complete '
+                        'chunks can be read with allow_truncated (replay: -p '
+                        'allow_truncated:=true) or rewritten by recover_bag()')
                 schemas, channels, counts, start, end = _scan(stream)
                 total = sum(counts.values())
                 return BagInfo(bag_path, mcap_path, _topics_from(channels, schemas, counts),

@@ -19,8 +19,7 @@ from typing import Dict, List, Optional
 
 import rclpy
 import rclpy.logging
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                ParameterType, SetParametersResult)
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
@@ -64,14 +63,37 @@ class RecorderError(RuntimeError):
     """The recorder cannot go on (e.g. a topic type could not be discovered in time)."""
 
 
-def _descriptor(description, kind, read_only=True, **ranges):
-    if kind == ParameterType.PARAMETER_STRING_ARRAY:
-        # An empty list has no element type (rclpy takes it for a byte array): string arrays
-        # are typed dynamically and checked by the node itself.
+def _descriptor(description, kind, read_only=True):
+    if kind in (ParameterType.PARAMETER_STRING_ARRAY, ParameterType.PARAMETER_DOUBLE):
+        # An empty list has no element type (rclpy takes it for a byte array), and `-p x:=1`
+        # gives an integer: such parameters are typed dynamically and checked by the node,
+        # which raises ValueError with the parameter's name.
         return ParameterDescriptor(description=description, dynamic_typing=True,
-                                   read_only=read_only, **ranges)
-    return ParameterDescriptor(description=description, type=kind, read_only=read_only,
-                               **ranges)
+                                   read_only=read_only)
+    return ParameterDescriptor(description=description, type=kind, read_only=read_only)
+
+
+def checked_number(name: str, value, *, integer=False, minimum=None, above=None,
+                   maximum=None) -> float:
+    """Validate a numeric parameter value; returns it as int or float.
+
+    Raises
+    ------
+    ValueError
+        If the value is not a number (booleans are not) or out of range.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or (
+            integer and not isinstance(value, int)):
+        kind = 'an integer' if integer else 'a number'
+        raise ValueError(f"parameter '{name}' must be {kind}, got {value!r}")
+    if value != value or (minimum is not None and value < minimum) or (
+            above is not None and value <= above) or (maximum is not None and value > maximum):
+        bounds = [f'>= {minimum:g}' if minimum is not None else '',
+                  f'> {above:g}' if above is not None else '',
+                  f'<= {maximum:g}' if maximum is not None else '']
+        raise ValueError(f"parameter '{name}' must be {' and '.join(b for b in bounds if b)}"
+                         f', got {value!r}')
+    return int(value) if integer else float(value)
 
 
 def message_class(type_name: str):
@@ -153,11 +175,16 @@ class RecorderNode(Node):
         output = self.get_parameter('output').value
         topics = _string_list(self, 'topics')
         topic_types = _string_list(self, 'topic_types')
-        self._qos_depth = int(self.get_parameter('qos_depth').value)
-        chunk_size = int(self.get_parameter('chunk_size').value)
-        chunk_interval = float(self.get_parameter('chunk_interval').value)
-        self._lockstep = bool(self.get_parameter('lockstep').value)
-        self._discovery_timeout = float(self.get_parameter('discovery_timeout').value)
+        value = self.get_parameter
+        self._qos_depth = checked_number('qos_depth', value('qos_depth').value, integer=True,
+                                         minimum=1, maximum=100000)
+        chunk_size = checked_number('chunk_size', value('chunk_size').value, integer=True,
+                                    minimum=1024)
+        chunk_interval = checked_number('chunk_interval', value('chunk_interval').value,
+                                        above=0.0, maximum=3600.0)
+        self._lockstep = bool(value('lockstep').value)
+        self._discovery_timeout = checked_number(
+            'discovery_timeout', value('discovery_timeout').value, minimum=0.0)
         self._topics = self._validate(topics, topic_types)
         if not isinstance(output, str):
             raise ValueError(f"parameter 'output' must be a string, got {output!r}")
@@ -210,25 +237,21 @@ class RecorderNode(Node):
             "Types of 'topics' (same length, e.g. std_msgs/msg/Float64); "
             'empty: discovered from the ROS graph', ParameterType.PARAMETER_STRING_ARRAY))
         self.declare_parameter('qos_depth', 1000, _descriptor(
-            'History depth (keep_last) of the recording subscriptions',
-            ParameterType.PARAMETER_INTEGER,
-            integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)]))
+            'History depth (keep_last, 1-100000) of the recording subscriptions',
+            ParameterType.PARAMETER_INTEGER))
         self.declare_parameter('chunk_size', 262144, _descriptor(
-            'Close an MCAP chunk when it reaches this many bytes',
-            ParameterType.PARAMETER_INTEGER, read_only=False,
-            integer_range=[IntegerRange(from_value=1024, to_value=1 << 30, step=1)]))
+            'Close an MCAP chunk when it reaches this many bytes (>= 1024)',
+            ParameterType.PARAMETER_INTEGER, read_only=False))
         self.declare_parameter('chunk_interval', 0.5, _descriptor(
             'Close an MCAP chunk when its oldest message is this many wall seconds old '
-            '(bounds what a hard kill can lose)',
-            ParameterType.PARAMETER_DOUBLE, read_only=False,
-            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))
+            '(> 0; bounds what a hard kill can lose)',
+            ParameterType.PARAMETER_DOUBLE, read_only=False))
         self.declare_parameter('lockstep', False, _descriptor(
             "Announce this node's name on /lockstep/ready once every subscription has a "
             'publisher', ParameterType.PARAMETER_BOOL))
         self.declare_parameter('discovery_timeout', 30.0, _descriptor(
             'Wall seconds to wait for the types of topics without topic_types (0: forever)',
-            ParameterType.PARAMETER_DOUBLE,
-            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)]))
+            ParameterType.PARAMETER_DOUBLE))
 
     def _validate(self, topics: List[str], topic_types: List[str]) -> Dict[str, str]:
         if not topics:
@@ -255,18 +278,22 @@ class RecorderNode(Node):
         return result
 
     def _on_set_parameters(self, parameters):
-        for parameter in parameters:
-            if parameter.name == 'chunk_size':
-                if parameter.value < 1024:
-                    return SetParametersResult(successful=False,
-                                               reason='chunk_size must be >= 1024 bytes')
-                self._writer.chunk_size = int(parameter.value)
-            elif parameter.name == 'chunk_interval':
-                if parameter.value <= 0.0:
-                    return SetParametersResult(successful=False,
-                                               reason='chunk_interval must be > 0')
-                self._writer.chunk_interval = float(parameter.value)
-                self._flush_timer.timer_period_ns = int(parameter.value / 5.0 * 1e9)
+        updates = {}
+        try:
+            for parameter in parameters:
+                if parameter.name == 'chunk_size':
+                    updates['chunk_size'] = checked_number(
+                        'chunk_size', parameter.value, integer=True, minimum=1024)
+                elif parameter.name == 'chunk_interval':
+                    updates['chunk_interval'] = checked_number(
+                        'chunk_interval', parameter.value, above=0.0, maximum=3600.0)
+        except ValueError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        if 'chunk_size' in updates:
+            self._writer.chunk_size = updates['chunk_size']
+        if 'chunk_interval' in updates:
+            self._writer.chunk_interval = updates['chunk_interval']
+            self._flush_timer.timer_period_ns = int(updates['chunk_interval'] / 5.0 * 1e9)
         return SetParametersResult(successful=True)
 
     # ------------------------------------------------------------------ properties
