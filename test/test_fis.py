@@ -196,6 +196,11 @@ def test_paper_controller_api(variant):
     assert [v.unit for v in c.inputs + c.outputs] == ['rad', 'rad/s', 'rad']
     assert [v.range for v in c.inputs + c.outputs] == [(-0.4, 0.4), (-0.01, 0.01), (-0.8, 0.8)]
     assert isinstance(c.evaluate(0.1, 0.001), float)
+    assert c.evaluate(heading_error=0.1, heading_rate_error=0.001) == c.evaluate(0.1, 0.001)
+    assert c.evaluate(0.1, heading_rate_error=0.001) == c.evaluate(0.1, 0.001)
+    with pytest.raises(ValueError, match='unknown or repeated'):
+        c.evaluate(0.1, 0.001, heading_error=0.2)
+    assert c.evaluate_batch(np.zeros((0, 2))).shape == (0,)
     assert c.evaluate_scaled(0.1, 0.001) == pytest.approx(-c.evaluate(0.1, 0.001), abs=0)
 
 

@@ -504,12 +504,31 @@ class MamdaniFIS:
         self._z = tuple(np.linspace(v.range[0], v.range[1], self.points) for v in self.outputs)
         self._mu_z = tuple(np.array([mf.evaluate_array(z) for mf in v.terms])
                            for v, z in zip(self.outputs, self._z))
-        # batch tables: cell arrays
-        self._bcells = tuple(
-            tuple((x0, x1, np.array([j for j, _, _ in ts], dtype=int),
-                   np.array([s for _, s, _ in ts]), np.array([o for _, _, o in ts]))
-                  for x0, x1, ts in cells if ts)
-            for cells in self._cells)
+        # batch tables: per cell the terms, lines and the candidate break points needed
+        self._bcells = tuple(tuple(self._batch_cell(x0, x1, ts) for x0, x1, ts in cells if ts)
+                             for cells in self._cells)
+
+    def _batch_cell(self, x0: float, x1: float, terms: tuple) -> tuple:
+        """Precomputed data of one output cell for :meth:`_batch_exact`.
+
+        Candidate break points, as pairs ``(j, k)`` of positions in ``terms``: for ``min``
+        implication the point where line j meets clip level k. A crossing of line j with the
+        level of a line k that lies below j on the whole cell can never be a corner of the
+        aggregate (line j is then above line k >= level k wherever it is active), so only
+        ``j == k`` and lines j at or below line k are kept. For ``prod`` every pair of scaled
+        lines may cross.
+        """
+        idx = tuple(j for j, _, _ in terms)
+        S = tuple(s for _, s, _ in terms)
+        Q = tuple(q for _, _, q in terms)
+        mid = 0.5 * (x0 + x1)
+        if self._prod_imp:
+            pairs = tuple(itertools.combinations(range(len(terms)), 2))
+        else:
+            pairs = tuple((j, k) for j in range(len(terms)) if S[j] != 0.0
+                          for k in range(len(terms))
+                          if j == k or S[j] * mid + Q[j] <= S[k] * mid + Q[k])
+        return x0, x1, idx, S, Q, pairs
 
     # -- scalar evaluation ---------------------------------------------------------------------
 
@@ -691,7 +710,20 @@ class MamdaniFIS:
             return math.nan
         return float(agg @ self._z[o]) / total
 
-    def evaluate(self, *inputs: float, return_diagnostics: bool = False):
+    def _named(self, inputs: tuple, named: dict) -> tuple:
+        """Positional inputs completed by keyword inputs (by input name)."""
+        values = list(inputs)
+        for name in self._names[len(values):]:
+            if name not in named:
+                raise ValueError(f'{self.name}: missing input {name!r} (inputs: '
+                                 f'{", ".join(self._names)})')
+            values.append(named.pop(name))
+        if named:
+            raise ValueError(f'{self.name}: unknown or repeated input(s) {sorted(named)} '
+                             f'(inputs: {", ".join(self._names)})')
+        return tuple(values)
+
+    def evaluate(self, *inputs: float, return_diagnostics: bool = False, **named: float):
         """Evaluate the FIS for one crisp input vector.
 
         Parameters
@@ -700,6 +732,9 @@ class MamdaniFIS:
             One crisp value per input, in :attr:`input_names` order, in the unit of each input
             variable (for the paper controller: heading error in rad, heading-rate error in
             rad/s). Values outside an input's range are saturated to the range (counted).
+        **named : float
+            Inputs may also be given by name, e.g.
+            ``evaluate(heading_error=0.1, heading_rate_error=0.0)``.
         return_diagnostics : bool
             If True, also return a :class:`Diagnostics`.
 
@@ -717,6 +752,8 @@ class MamdaniFIS:
             Wrong number of inputs, or an input that is not a finite number (the message names
             the input).
         """
+        if named:
+            inputs = self._named(inputs, named)
         xs, sat, full, active = self._fuzzify(inputs)
         levels, fired = self._strengths(full, active)
         self._evaluations += 1
@@ -762,7 +799,7 @@ class MamdaniFIS:
                 agg = np.maximum(agg, m * lv if self._prod_imp else np.minimum(m, lv))
         return agg
 
-    def evaluate_scaled(self, *physical_inputs: float) -> float:
+    def evaluate_scaled(self, *physical_inputs: float, **named: float) -> float:
         """``output_sign * output_gain * FIS(input_gains * physical_inputs)`` (first output).
 
         Parameters
@@ -775,7 +812,10 @@ class MamdaniFIS:
         -------
         float
             The physical command (for the paper controller: rudder command in rad, model sign).
+            Inputs may also be given by name, as in :meth:`evaluate`.
         """
+        if named:
+            physical_inputs = self._named(physical_inputs, named)
         if len(physical_inputs) != self._n_in:
             raise ValueError(f'{self.name}: expected {self._n_in} inputs {self._names}, '
                              f'got {len(physical_inputs)}')
@@ -834,22 +874,19 @@ class MamdaniFIS:
         mus = []
         for i, v in enumerate(self.inputs):
             lo, hi = v.range
-            x = X[:, i]
-            low, high = x < lo, x > hi
-            s = low | high
+            x = np.ascontiguousarray(X[:, i])
+            s = (x < lo) | (x > hi)
             if s.any():
                 x = np.clip(x, lo, hi)
                 nsat += s
                 self._sat_counts[i] += int(s.sum())
-            m = np.array([mf.evaluate_array(x) for mf in v.terms]).T   # (N, terms)
-            mus.append(m)
-        levels = [np.zeros((n, k)) for k in self._n_terms_out]
+            mus.append(np.array([mf.evaluate_array(x) for mf in v.terms]))   # (terms, N)
+        levels = [np.zeros((k, n)) for k in self._n_terms_out]                # (terms, N)
         prod = self._prod_and
         for rule in self.rules:
             if rule.weight == 0.0:
                 continue
-            vals = [(1.0 - mus[i][:, t]) if neg else mus[i][:, t]
-                    for i, t, neg in rule.antecedents]
+            vals = [(1.0 - mus[i][t]) if neg else mus[i][t] for i, t, neg in rule.antecedents]
             s = vals[0]
             for v in vals[1:]:
                 if rule.connective == 'or':
@@ -861,7 +898,7 @@ class MamdaniFIS:
             if rule.weight != 1.0:
                 s = s * rule.weight
             for o, j in rule.consequents:
-                np.maximum(levels[o][:, j], s, out=levels[o][:, j])
+                np.maximum(levels[o][j], s, out=levels[o][j])
         outs = []
         nofire = np.zeros((n, len(self.outputs)), dtype=bool)
         for o, W in enumerate(levels):
@@ -882,45 +919,39 @@ class MamdaniFIS:
         return result
 
     def _batch_exact(self, o: int, W: np.ndarray) -> np.ndarray:
-        """Exact centroids of many rows of clip levels ``W`` (N, terms), cell by cell.
+        """Exact centroids for clip levels ``W`` (terms, N), cell by cell.
 
-        Same breakpoints as :meth:`_centroid_exact`; arrays are laid out per point (one 1-D
-        array over the active rows of a cell per candidate point) and the few candidates of a
-        cell are ordered by a compare-exchange network, which is much faster in numpy than
-        sorting many short rows.
+        The same break points as :meth:`_centroid_exact` (minus the candidates that can never
+        be corners, see :meth:`_batch_cell`). Arrays are 1-D over the rows where the cell is
+        active, one per candidate point, and the few candidates of a cell are ordered by a
+        compare-exchange network, which is much faster in numpy than sorting short rows.
         """
-        n = W.shape[0]
-        WT = np.ascontiguousarray(W.T)                      # (terms, N)
+        n = W.shape[1]
         area = np.zeros(n)
         mom = np.zeros(n)
         prod = self._prod_imp
-        for x0, x1, idx, S, Q in self._bcells[o]:
-            act = WT[idx[0]] > 0.0
+        for x0, x1, idx, S, Q, pairs in self._bcells[o]:
+            act = W[idx[0]] > 0.0
             for j in idx[1:]:
-                act |= WT[j] > 0.0
+                act |= W[j] > 0.0
             count = int(np.count_nonzero(act))
             if count == 0:
                 continue
-            rows = None if count == n else np.flatnonzero(act)
-            Wc = [WT[j] if rows is None else WT[j][rows] for j in idx]
+            rows = None if count > 0.7 * n else np.flatnonzero(act)
+            Wc = [W[j] if rows is None else W[j][rows] for j in idx]
             m = len(idx)
-            cand = []
             if prod:
                 with np.errstate(divide='ignore', invalid='ignore'):
-                    for a, b in itertools.combinations(range(m), 2):
-                        cand.append((Wc[b] * Q[b] - Wc[a] * Q[a])
-                                    / (Wc[a] * S[a] - Wc[b] * S[b]))
+                    cand = [(Wc[k] * Q[k] - Wc[j] * Q[j]) / (Wc[j] * S[j] - Wc[k] * S[k])
+                            for j, k in pairs]
             else:
-                for j in range(m):
-                    if S[j] != 0.0:
-                        for k in range(m):
-                            cand.append((Wc[k] - Q[j]) * (1.0 / S[j]))
+                cand = [(Wc[k] - Q[j]) * (1.0 / S[j]) for j, k in pairs]
             cand = [np.where((c > x0) & (c < x1), c, x0) for c in cand]
             for i in range(1, len(cand)):                    # insertion network
                 for k in range(i, 0, -1):
-                    lo_ = np.minimum(cand[k - 1], cand[k])
-                    cand[k] = np.maximum(cand[k - 1], cand[k])
-                    cand[k - 1] = lo_
+                    lower = np.minimum(cand[k - 1], cand[k])
+                    np.maximum(cand[k - 1], cand[k], out=cand[k])
+                    cand[k - 1] = lower
             pts = [x0] + cand + [x1]
             vals = []
             for z in pts:
@@ -928,8 +959,8 @@ class MamdaniFIS:
                 for j in range(m):
                     v = S[j] * z + Q[j]
                     v = v * Wc[j] if prod else np.minimum(v, Wc[j])
-                    f = v if f is None else np.maximum(f, v)
-                vals.append(np.maximum(f, 0.0))
+                    f = v if f is None else np.maximum(f, v, out=f)
+                vals.append(np.maximum(f, 0.0, out=f))       # f is a fresh array
             a_sum = 0.0
             m_sum = 0.0
             for z0, f0, z1, f1 in zip(pts[:-1], vals[:-1], pts[1:], vals[1:]):
@@ -949,14 +980,16 @@ class MamdaniFIS:
         return u
 
     def _batch_discrete(self, o: int, W: np.ndarray, chunk: int = 8192) -> np.ndarray:
+        """MATLAB-style centroids for clip levels ``W`` (terms, N), in row chunks."""
         mu = self._mu_z[o]                                   # (K, P)
         z = self._z[o]
-        u = np.empty(W.shape[0])
-        for start in range(0, W.shape[0], chunk):
-            Wk = W[start:start + chunk]
-            A = np.zeros((Wk.shape[0], mu.shape[1]))
+        n = W.shape[1]
+        u = np.empty(n)
+        for start in range(0, n, chunk):
+            Wk = W[:, start:start + chunk]
+            A = np.zeros((Wk.shape[1], mu.shape[1]))
             for j in range(mu.shape[0]):
-                lv = Wk[:, j:j + 1]
+                lv = Wk[j][:, None]
                 if not lv.any():
                     continue
                 np.maximum(A, lv * mu[j] if self._prod_imp else np.minimum(lv, mu[j]), out=A)
