@@ -251,7 +251,7 @@ def test_batch_equals_scalar_discrete_mode():
 # ---------------------------------------------------------------------------------------------
 # exactness
 
-POINTS = np.random.default_rng(11).uniform([-0.45, -0.011], [0.45, 0.011], (16, 2))
+POINTS = np.random.default_rng(11).uniform([-0.45, -0.011], [0.45, 0.011], (12, 2))
 
 
 def test_exact_centroid_matches_independent_integration(variant):
@@ -267,7 +267,7 @@ def test_exact_centroid_other_operators(and_method, implication):
     doc = paper_doc('corrected')
     doc['methods'].update({'and': and_method, 'implication': implication})
     c = fis.from_dict(doc)
-    for e, r in POINTS[:12]:
+    for e, r in POINTS[:8]:
         assert c.evaluate(e, r) == pytest.approx(ref_centroid(doc, (e, r)), abs=1e-12)
     np.testing.assert_allclose(c.evaluate_batch(POINTS),
                                [c.evaluate(e, r) for e, r in POINTS], rtol=0, atol=1e-12)

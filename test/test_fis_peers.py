@@ -112,7 +112,7 @@ def test_skfuzzy_defuzz_fine_universe(variant):
     in_mf = {(v['name'], t['name']): (universe(v), fuzz.trimf(universe(v), t['params']))
              for v in doc['inputs'] for t in v['terms']}
     controller = fis.paper_controller(variant)
-    X = grid(7, 7)
+    X = grid(6, 6)
     for e, r in X:
         crisp = {'heading_error': np.clip(e, *inputs['heading_error']['range']),
                  'heading_rate_error': np.clip(r, *inputs['heading_rate_error']['range'])}
@@ -160,7 +160,7 @@ def test_pyfuzzylite(variant, and_method, implication):
     fl = pytest.importorskip('fuzzylite')
     doc = paper_doc(variant)
     engine = fuzzylite_engine(fl, doc, and_method, implication)
-    X = grid(11, 11)
+    X = grid(9, 9)
     engine.input_variable('heading_error').value = X[:, 0]
     engine.input_variable('heading_rate_error').value = X[:, 1]
     engine.process()

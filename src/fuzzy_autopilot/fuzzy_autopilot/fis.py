@@ -273,18 +273,6 @@ def _output_cells(var: Variable) -> tuple:
     return tuple(cells)
 
 
-def _segment_sums(points: list, values: list) -> tuple:
-    """Exact integrals (area, first moment) of the polyline through (points, values)."""
-    area = mom = 0.0
-    z0, f0 = points[0], values[0]
-    for z1, f1 in zip(points[1:], values[1:]):
-        h = z1 - z0
-        area += (f0 + f1) * h
-        mom += h * (z0 * (f0 + f0 + f1) + z1 * (f0 + f1 + f1))
-        z0, f0 = z1, f1
-    return 0.5 * area, mom / 6.0
-
-
 # ----------------------------------------------------------------------------------------------
 # the engine
 
@@ -646,6 +634,11 @@ class MamdaniFIS:
         return levels, fired
 
     def _centroid_exact(self, o: int, w: list) -> float:
+        """Exact centroid of output ``o`` for clip levels ``w`` (NaN if the area is zero).
+
+        Per active cell: break points where an edge meets a clip level (min) or two scaled
+        edges cross (prod); the aggregate is linear between them and integrated in closed form.
+        """
         area = 0.0
         mom = 0.0
         prod = self._prod_imp
@@ -697,6 +690,7 @@ class MamdaniFIS:
         return mom / 6.0 / area
 
     def _centroid_discrete(self, o: int, w: list) -> float:
+        """``sum(mu z) / sum(mu)`` on the ``points`` samples (NaN if the sum is zero)."""
         mu = self._mu_z[o]
         agg = None
         for j, lv in enumerate(w):
