@@ -3,8 +3,10 @@
 The node is a thin shell around :class:`tanker_sim.bag.BagWriter`: every message it takes from
 its subscriptions (serialized CDR, ``raw=True``) is written with
 
-* log time = the node's ROS clock ``now()`` when the callback runs (sim time with
-  ``use_sim_time: true``), never earlier than the newest ``/clock`` message already recorded;
+* log time = the recorder's clock when the callback runs: its ROS clock ``now()`` (wall time,
+  or sim time with ``use_sim_time: true``); with sim time and ``/clock`` among the recorded
+  topics, the time of the newest ``/clock`` message recorded (the ``/clock`` subscription is
+  created first, so in one executor cycle the clock is handled before the data);
 * publish time = the DDS source timestamp of the sample (wall clock, as rosbag2 Jazzy does);
 * MCAP sequence = the publisher's sequence number (gaps show messages lost upstream).
 
@@ -492,6 +494,10 @@ class RecorderNode(Node):
         if gaps:
             logger.warning('publisher sequence gaps (messages dropped before the recorder '
                            'took them): ' + ', '.join(f'{t}: {n}' for t, n in gaps.items()))
+
+    def finalize(self) -> None:
+        """Alias of :meth:`close`."""
+        self.close()
 
     def _several_publishers(self, topic: str) -> bool:
         try:
