@@ -120,6 +120,19 @@ def test_recorded_clock_republished_without_publish_clock(ros, tmp_path):
     assert node.published == 3 * steps and node.clock_published == 0
 
 
+def test_clock_only_bag_gives_the_recorded_clock(ros, tmp_path):
+    with BagWriter(tmp_path / 'clock') as writer:
+        writer.add_topic('/clock', 'rosgraph_msgs/msg/Clock', OFFERED_CLOCK)
+        for k in range(15):
+            writer.write('/clock', serialize_message(clock_msg(k * PERIOD)), k * PERIOD)
+    probe = Probe(ros, pose=False)
+    node = replay(ros, tmp_path / 'clock', rate=20.0, wait_for_matching=1.0)
+    assert ros.spin_until(lambda: node.done, timeout=10)
+    assert ros.spin_until(lambda: len(probe.clock) == 15, timeout=5)
+    assert probe.clock == [k * PERIOD for k in range(15)]
+    assert node.published == 0 and node.clock_published == 15
+
+
 def test_topic_filter(ros, tmp_path):
     path = make_bag(tmp_path / 'run', 10)
     probe = Probe(ros, pose=True)

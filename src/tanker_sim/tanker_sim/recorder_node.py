@@ -30,7 +30,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import String
 
-from tanker_sim.bag import BagWriter, clock_time_ns, normalize_type_name, qos_profile
+from tanker_sim.bag import (BagWriter, clock_time_ns, message_definition, normalize_type_name,
+                            qos_profile)
 
 NODE_NAME = 'recorder'
 CLOCK_TOPIC = '/clock'
@@ -201,8 +202,21 @@ class RecorderNode(Node):
         self._ready_announced = False
         self._closed = False
         self.error: Optional[str] = None
+        for topic, type_name in self._topics.items():
+            if type_name:  # fail before the bag exists: class and definition available?
+                message_class(type_name)
+                message_definition(type_name)
         self._writer = BagWriter(output, chunk_size=chunk_size, chunk_interval=chunk_interval,
                                  custom_data={'recorder': 'tanker_sim.recorder_node'})
+        try:
+            self._start(chunk_interval)
+        except BaseException:
+            self._closed = True
+            self._writer.close()  # leave a valid (empty) bag, not a half-written file
+            raise
+        self.get_logger().info(f'recording {len(self._topics)} topics to {self.bag_path}')
+
+    def _start(self, chunk_interval: float):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._progress_pub = None
         if CLOCK_TOPIC in self._topics:
@@ -225,7 +239,6 @@ class RecorderNode(Node):
         if self._lockstep:
             self._ready_timer = self.create_timer(0.05, self._on_ready_timer,
                                                   clock=self._steady)
-        self.get_logger().info(f'recording {len(self._topics)} topics to {self.bag_path}')
 
     # ------------------------------------------------------------------ parameters
 

@@ -124,8 +124,9 @@ class ReplayNode(Node):
             raise ValueError(f"topics {missing} are not in bag {bag} "
                              f"(it has {sorted(info.topics)})")
         selected = [t for t in info.topics if not wanted or t in wanted]
+        read = list(selected)  # topics read from the bag (a recorded /clock gives timing only)
         if self._publish_clock and CLOCK_TOPIC in selected:
-            selected.remove(CLOCK_TOPIC)  # regenerated from the log times
+            selected.remove(CLOCK_TOPIC)  # regenerated from the log times, not republished
         self._bag = bag
         self._allow_truncated = allow_truncated
         self._topics = selected
@@ -139,9 +140,9 @@ class ReplayNode(Node):
         if self._publish_clock:
             self._clock_pub = self.create_publisher(ClockMsg, CLOCK_TOPIC, CLOCK_QOS)
         # Read the whole bag once now: a damaged chunk is reported before anything is sent.
-        self.total = sum(1 for _ in iter_messages(bag, selected,
-                                                  allow_truncated=allow_truncated))
-        self._messages = iter(iter_messages(bag, selected, allow_truncated=allow_truncated))
+        self.total = sum(1 for m in iter_messages(bag, read, allow_truncated=allow_truncated)
+                         if m.topic in self._publishers_by_topic)
+        self._messages = iter(iter_messages(bag, read, allow_truncated=allow_truncated))
         self._next = next(self._messages, None)
         self.published = 0
         self.clock_published = 0
@@ -226,8 +227,10 @@ class ReplayNode(Node):
             self._clock_pub.publish(clock)
             self._last_clock = message.log_time_ns
             self.clock_published += 1
-        self._publishers_by_topic[message.topic].publish(message.data)
-        self.published += 1
+        publisher = self._publishers_by_topic.get(message.topic)
+        if publisher is not None:  # None: a recorded /clock, replaced by the one just sent
+            publisher.publish(message.data)
+            self.published += 1
 
     def _finish(self):
         self.done = True
