@@ -98,6 +98,16 @@ def test_rosbags_reads_every_message(tmp_path):
     assert types['/tanker/pose'] == 'geometry_msgs/msg/PoseStamped'
 
 
+def test_rosbags_anyreader_decodes_with_the_stored_definitions(tmp_path):
+    from rosbags.highlevel import AnyReader
+    path = tmp_path / 'run'
+    expected = write_sample(path)
+    with AnyReader([path]) as reader:  # no typestore given: types parsed from the bag
+        got = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages()]
+    assert len(got) == len(expected)
+    assert all(_same(msg, decoded) for (_, _, msg), decoded in zip(expected, got))
+
+
 def test_mcap_ros2_decodes_from_the_stored_schemas(tmp_path):
     path = tmp_path / 'run'
     expected = write_sample(path)
