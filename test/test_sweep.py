@@ -1,0 +1,135 @@
+"""scripts/sweep.py: a small grid on 2 workers (CSV columns, failures recorded, heat maps,
+progress, --controller pid.yaml, one-line argument errors)."""
+import csv
+import importlib.util
+import json
+import math
+import os
+import subprocess
+import sys
+
+import pytest
+from matplotlib.image import imread
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SCRIPT = os.path.join(ROOT, 'scripts', 'sweep.py')
+
+
+def load_sweep():
+    spec = importlib.util.spec_from_file_location('sweep_under_test', SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules['sweep_under_test'] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+sweep = load_sweep()
+
+
+def run_script(*args, timeout=120):
+    return subprocess.run([sys.executable, SCRIPT, *args], capture_output=True, text=True,
+                          timeout=timeout, cwd=ROOT)
+
+
+@pytest.fixture(scope='module')
+def small(tmp_path_factory):
+    """2 commands x 3 depths (one below the draft, so it fails), 200 s, 2 workers."""
+    out = tmp_path_factory.mktemp('sweep') / 'small.csv'
+    proc = run_script('--commands', '10,-3', '--depths', '18.0,24,200', '--duration', '200',
+                      '--workers', '2', '--output', str(out))
+    assert proc.returncode == 0, proc.stderr
+    with open(out, newline='') as handle:
+        rows = list(csv.DictReader(handle))
+    return out, rows, proc
+
+
+def test_csv_columns(small):
+    out, rows, _ = small
+    with open(out, newline='') as handle:
+        header = next(csv.reader(handle))
+    assert tuple(header) == sweep.csv_columns()
+    for column in ('command_deg', 'depth_m', 'controller', 'limits_hold',
+                   'max_abs_heading_error_deg', 'max_abs_rudder_deg', 'settling_time_s',
+                   'iae_deg_s', 'steady_state_offset_deg', 'status', 'error'):
+        assert column in header
+    assert len(rows) == 6
+    assert {(float(r['command_deg']), float(r['depth_m'])) for r in rows} == \
+        {(c, d) for c in (10.0, -3.0) for d in (18.0, 24.0, 200.0)}
+    assert {r['controller'] for r in rows} == {'paper_printed.yaml'}
+
+
+def test_failures_recorded_not_raised(small):
+    _, rows, _ = small
+    failed = [r for r in rows if r['status'] == 'failed']
+    assert {float(r['depth_m']) for r in failed} == {18.0}
+    for r in failed:
+        assert r['error'].startswith('ValueError') and 'draft' in r['error']
+        assert r['limits_hold'] == 'false' and r['max_abs_heading_error_deg'] == ''
+    ok = [r for r in rows if r['status'] == 'ok']
+    assert len(ok) == 4
+    for r in ok:
+        assert r['error'] == ''
+        assert math.isfinite(float(r['max_abs_heading_error_deg']))
+        assert r['limits_hold'] in ('true', 'false')
+        assert r['rudder_at_limit'] == 'false'
+        assert float(r['sim_time_s']) == 200.0
+        assert r['shallow_water'] == ('true' if float(r['depth_m']) == 24.0 else 'false')
+
+
+def test_heatmaps_summary_and_progress(small):
+    out, _, proc = small
+    stem = str(out)[:-4]
+    for suffix in ('_max_heading_error.png', '_max_rudder.png'):
+        data = imread(stem + suffix)
+        assert data.ndim == 3 and data.shape[0] > 100
+    with open(stem + '.json') as handle:
+        summary = json.load(handle)
+    assert summary['cases'] == 6 and summary['failed'] == 2 and summary['workers'] == 2
+    assert '6/6' in proc.stderr and 'ETA' in proc.stderr and 'elapsed' in proc.stderr
+    assert '2 failed' in proc.stderr
+
+
+def test_pid_controller(tmp_path):
+    out = tmp_path / 'pid.csv'
+    proc = run_script('--controller', 'pid.yaml', '--commands', '20', '--depths', '24,200',
+                      '--duration', '300', '--workers', '2', '--output', str(out), '--quiet',
+                      '--no-plots')
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ''
+    rows = sweep.read_csv(str(out))
+    assert [r['controller'] for r in rows] == ['pid.yaml', 'pid.yaml']
+    assert all(r['status'] == 'ok' for r in rows)
+    assert not os.path.exists(str(out)[:-4] + '_max_rudder.png')
+
+
+def test_run_case_in_process_records_a_model_failure():
+    row = sweep.run_case(5.0, 10.0, 'paper_printed.yaml', 'fig4_45deg_24m', 10.0)
+    assert row['status'] == 'failed' and 'draft' in row['error']
+    row = sweep.run_case(5.0, 100.0, 'paper_printed.yaml', 'fig4_45deg_24m', 50.0)
+    assert row['status'] == 'ok' and row['limits_hold'] is True
+    assert row['final_command_deg'] == pytest.approx(5.0)
+
+
+@pytest.mark.parametrize('args, message', [
+    (['--workers', '0'], '--workers must be >= 1'),
+    (['--duration', '10.5'], 'whole number of control periods'),
+    (['--commands', '3,x'], 'comma-separated numbers'),
+    (['--depths', '24,24'], 'duplicates'),
+    (['--controller', 'nope.yaml'], "controller file 'nope.yaml' not found"),
+    (['--output', 'x.txt'], 'must end in .csv'),
+])
+def test_bad_arguments_one_line(args, message):
+    proc = run_script(*args)
+    assert proc.returncode == 2
+    assert message in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_progress_plain_text():
+    import io
+    stream = io.StringIO()
+    bar = sweep.Progress(4, stream=stream, label='t')
+    for _ in range(4):
+        bar.update()
+    text = stream.getvalue()
+    assert '4/4' in text and '100%' in text and 'ETA' in text
