@@ -401,6 +401,8 @@ def heatmaps(rows: list, prefix: str, title: str = '') -> list:
 # command line
 
 class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (no usage dump)."""
+
     def error(self, message):
         self.exit(2, f'{self.prog}: error: {message}\n')
 

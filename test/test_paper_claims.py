@@ -11,7 +11,7 @@ import math
 
 import pytest
 
-from tanker_sim.metrics import compute_metrics, paper_limits_hold
+from tanker_sim.metrics import compute_metrics, paper_limits_hold, wrap_array
 from tanker_sim.model import TankerParams
 from tanker_sim.offline import simulate
 from tanker_sim.scenario import load_scenario, settling_band
@@ -61,8 +61,8 @@ def test_settled_by_the_end(name):
     assert math.isfinite(m['settling_time_s'])
     # the last 5 % of the run stays within the band around the last command
     tail = run['t'] >= 0.95 * run['t'][-1]
-    off = [abs(math.degrees(x)) for x in (run['psi'][tail] - run['psi_c'][tail])]
-    assert max(off) <= band
+    off = abs(wrap_array(run['psi'][tail] - run['psi_c'][tail]))
+    assert math.degrees(float(off.max())) <= band
 
 
 @pytest.mark.parametrize('name', [FIG4, FIG5])
