@@ -186,12 +186,18 @@ def plot_run(run: RunData, path, title: str = '', depth: bool = True) -> str:
     if show_depth:
         ax = axes[3]
         ax.plot(t, run['h'], color='tab:brown', lw=1.3, label='depth h')
-        ax.axhline(SHALLOW_WATER_DEPTH_M, color='0.5', lw=0.8, ls=':',
-                   label=f'Y_uvz on below {SHALLOW_WATER_DEPTH_M:.1f} m')
         ax.set_ylabel('depth (m)')
         lo, hi = float(np.min(run['h'])), float(np.max(run['h']))
         pad = max(0.1 * (hi - lo), 0.05 * hi, 1.0)
         ax.set_ylim(max(0.0, lo - pad), hi + pad)
+        if lo - pad <= SHALLOW_WATER_DEPTH_M <= hi + pad:
+            ax.axhline(SHALLOW_WATER_DEPTH_M, color='0.5', lw=0.8, ls=':',
+                       label=f'Y_uvz on below {SHALLOW_WATER_DEPTH_M:.1f} m')
+        else:
+            ax.text(0.01, 0.06, 'shallow water (Y_uvz on): ' +
+                    ('yes' if hi <= SHALLOW_WATER_DEPTH_M else 'no') +
+                    f' (switch at {SHALLOW_WATER_DEPTH_M:.1f} m)', transform=ax.transAxes,
+                    fontsize=7, color='0.3')
         ax.legend(fontsize=7, loc='best')
         _letter(ax, 'd', 'water depth')
     axes[-1].set_xlabel('time (s)')
