@@ -1025,7 +1025,11 @@ def write_report(path, res, case_runs, case_metrics, sources, sweeps, sweep_mod,
               f'make_report.py: {timing["total"]:.0f} s wall on {timing["workers"]} workers '
               f'({res["jobs"]} closed-loop simulations of 3000-6000 s, figures included'
               + (f', sweeps {timing["sweep"]:.0f} s' if timing.get('sweep') else
-                 ', sweeps reused from the CSVs') + ').', '']
+                 ', sweeps reused from the CSVs') + ').'
+              + ''.join(f' Sweep of {ctl} ({len(rows)} cases): {summary["wall_time_s"]:.0f} s on '
+                        f'{summary.get("workers")} workers.'
+                        for ctl, (rows, summary) in sweeps.items()
+                        if summary.get('wall_time_s')), '']
     with open(path, 'w', encoding='utf-8') as handle:
         handle.write('\n'.join(lines))
 
