@@ -13,6 +13,7 @@ import rclpy
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
+from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, String
@@ -202,7 +203,12 @@ def main(args=None):
     code = 0
     try:
         node = FuzzyAutopilotNode()
-        rclpy.spin(node)
+        # rclpy's C++ events executor costs ~10x less per callback than the Python one; it is
+        # spun from Python in short slices so that SIGINT/SIGTERM end the loop
+        executor = EventsExecutor()
+        executor.add_node(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ValueError as err:          # bad controller file or parameters: one line

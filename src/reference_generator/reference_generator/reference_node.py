@@ -46,6 +46,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidParameterTypeException, ParameterException
 from rclpy.executors import ExternalShutdownException
+from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -510,7 +511,12 @@ def main(args=None):
     code = 0
     try:
         node = ReferenceGeneratorNode()
-        rclpy.spin(node)
+        # rclpy's C++ events executor costs ~10x less per callback than the Python one; it is
+        # spun from Python in short slices so that SIGINT/SIGTERM end the loop
+        executor = EventsExecutor()
+        executor.add_node(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, ParameterException) as err:   # bad start-up parameters: one line

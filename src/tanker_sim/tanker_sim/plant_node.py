@@ -20,6 +20,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
+from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
@@ -509,12 +510,14 @@ def main(args=None):
     code = 0
     try:
         node = TankerSimNode()
+        # rclpy's C++ events executor costs ~10x less per callback than the Python one; it is
+        # spun from Python in short slices so that SIGINT/SIGTERM end the loop
+        executor = EventsExecutor()
+        executor.add_node(node)
         exit_on_finish = node.get_parameter('exit_on_finish').value
-        while rclpy.ok():
-            rclpy.spin_once(node, timeout_sec=0.1)
-            if exit_on_finish and node.finished:
-                code = 1 if node.failed else 0
-                break
+        while rclpy.ok() and not (exit_on_finish and node.finished):
+            executor.spin_once(timeout_sec=0.1)
+        code = 1 if node.failed else 0
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ValueError as err:          # bad parameters at start: one line, no traceback
