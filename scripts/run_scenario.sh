@@ -109,6 +109,7 @@ fi
 
 plant_pid=${pids[tanker_sim]}
 status=0
+shown=''
 while alive "$plant_pid"; do
   for n in "${!pids[@]}"; do
     if [[ $n != tanker_sim ]] && ! alive "${pids[$n]}"; then
@@ -120,13 +121,17 @@ while alive "$plant_pid"; do
   done
   if ((!quiet)); then
     line=$(grep -a 'progress:' "$out/logs/tanker_sim.log" 2>/dev/null | tail -n 1)
-    [[ -n $line ]] && printf '\r  %s   ' "${line#*progress: }" >&2
+    line=${line#*progress: }
+    if [[ -n $line && $line != "$shown" ]]; then
+      shown=$line
+      if [[ -t 2 ]]; then printf '\r  %s   ' "$line" >&2; else echo "  $line" >&2; fi
+    fi
   fi
   sleep 0.2
 done
 if ((status == 0)); then
   wait "$plant_pid"; code=$?
-  ((quiet)) || echo >&2
+  ((quiet)) || [[ ! -t 2 ]] || echo >&2
   if ((code != 0)); then
     echo "run_scenario: tanker_sim failed (exit $code):" >&2
     tail -n 5 "$out/logs/tanker_sim.log" >&2
