@@ -1,0 +1,135 @@
+"""The whole loop as real processes (scripts/run_scenario.sh), read back by independent readers,
+and the `ros2 run` contract (ament index + lib/<package>/<executable>)."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import yaml
+
+from tanker_sim import offline
+from tanker_sim.scenario import load_scenario
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+INSTALL = os.path.join(ROOT, 'install')
+EXECUTABLES = [('tanker_sim', 'tanker_sim'), ('tanker_sim', 'recorder'), ('tanker_sim', 'replay'),
+               ('fuzzy_autopilot', 'fuzzy_autopilot'),
+               ('reference_generator', 'reference_generator')]
+LOOP = ['/clock', '/tanker/heading', '/tanker/yaw_rate', '/tanker/rudder_angle',
+        '/tanker/speed', '/tanker/depth', '/tanker/pose', '/tanker/twist',
+        '/tanker/rudder_command', '/reference/heading', '/reference/yaw_rate',
+        '/autopilot/diagnostics']
+DURATION = 300.0
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+
+def env():
+    e = dict(os.environ)
+    e['PYTHONPATH'] = os.path.join(INSTALL, 'lib', 'python3.11', 'site-packages')
+    e['AMENT_PREFIX_PATH'] = INSTALL + os.pathsep + os.path.join(ROOT, '.venv')
+    e.pop('TANKER_DOMAIN_FD', None)
+    e.pop('ROS_DOMAIN_ID', None)     # the script takes a domain of its own
+    return e
+
+
+@pytest.mark.parametrize('package,executable', EXECUTABLES)
+def test_ros2_run_finds_every_executable_through_the_ament_index(package, executable):
+    code = ('import os, sys\n'
+            'from ament_index_python.packages import get_package_prefix, '
+            'get_package_share_directory\n'
+            f'prefix = get_package_prefix({package!r})\n'
+            f'exe = os.path.join(prefix, "lib", {package!r}, {executable!r})\n'
+            'print(exe, os.access(exe, os.X_OK), '
+            f'os.path.isfile(os.path.join(get_package_share_directory({package!r}), '
+            '"package.xml")))\n')
+    out = subprocess.run([os.path.join(ROOT, '.venv', 'bin', 'python'), '-c', code], env=env(),
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    path, executable_ok, package_xml = out.stdout.split()
+    assert path == os.path.join(INSTALL, 'lib', package, executable)
+    assert executable_ok == 'True' and package_xml == 'True'
+    marker = os.path.join(INSTALL, 'share', 'ament_index', 'resource_index', 'packages', package)
+    assert os.path.isfile(marker)
+
+
+def test_config_installed_in_share():
+    share = os.path.join(INSTALL, 'share')
+    assert os.path.isfile(os.path.join(share, 'tanker_sim', 'config', 'scenarios',
+                                       'fig4_45deg_24m.yaml'))
+    assert os.path.isfile(os.path.join(share, 'fuzzy_autopilot', 'config', 'controllers',
+                                       'paper_printed.yaml'))
+    assert os.path.isfile(os.path.join(share, 'reference_generator', 'config', 'reference',
+                                       'paper_fig6.yaml'))
+
+
+@pytest.fixture(scope='module')
+def short_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp('run')
+    scenario = tmp / 'fig6_short.yaml'
+    text = open(os.path.join(ROOT, 'config', 'scenarios',
+                             'fig6_trajectory_varying_depth.yaml')).read()
+    scenario.write_text(text.replace('duration: 6000.0', f'duration: {DURATION}')
+                        .replace('[0.0, 24.0, 3000.0, 200.0, 6000.0, 24.0]',
+                                 '[0.0, 24.0, 150.0, 200.0, 300.0, 24.0]'))
+    out = tmp / 'out'
+    proc = subprocess.run(['bash', os.path.join(ROOT, 'scripts', 'run_scenario.sh'),
+                           str(scenario), '--output', str(out), '--quiet'], env=env(),
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return scenario, out, proc.stdout
+
+
+def test_every_message_of_every_loop_topic_is_in_the_bag_rosbags(short_run):
+    from rosbags.highlevel import AnyReader
+    from pathlib import Path
+    _, out, _ = short_run
+    steps = round(DURATION)
+    counts = {}
+    with AnyReader([Path(out / 'bag')]) as reader:
+        for conn, _, raw in reader.messages():
+            reader.deserialize(raw, conn.msgtype)
+            counts[conn.topic] = counts.get(conn.topic, 0) + 1
+    for topic in LOOP:
+        assert counts[topic] == steps + 1, f'{topic}: {counts.get(topic)} of {steps + 1}'
+
+
+def test_bag_metadata_and_mcap_ros2_agree_with_offline(short_run):
+    from mcap_ros2.reader import read_ros2_messages
+    scenario, out, _ = short_run
+    meta = yaml.safe_load(open(out / 'bag' / 'metadata.yaml'))['rosbag2_bagfile_information']
+    assert meta['version'] == 9 and meta['storage_identifier'] == 'mcap'
+    per_topic = {t['topic_metadata']['name']: t['message_count']
+                 for t in meta['topics_with_message_count']}
+    assert all(per_topic[t] == round(DURATION) + 1 for t in LOOP)
+    mcap = os.path.join(out, 'bag', meta['relative_file_paths'][0])
+    values = {'/tanker/heading': [], '/reference/heading': [], '/tanker/rudder_command': [],
+              '/tanker/depth': []}
+    for m in read_ros2_messages(mcap, topics=list(values)):
+        values[m.channel.topic].append(m.ros_msg.data)
+    run = offline.simulate(load_scenario(str(scenario)))
+    for topic, column in (('/tanker/heading', 'psi'), ('/reference/heading', 'psi_d'),
+                          ('/tanker/rudder_command', 'delta_c'), ('/tanker/depth', 'h')):
+        err = np.max(np.abs(np.array(values[topic]) - run[column]))
+        assert err <= 1e-9, f'{topic} differs from the offline simulator by {err:.3e}'
+
+
+def test_metrics_json_and_summary(short_run):
+    _, out, stdout = short_run
+    metrics = json.load(open(out / 'metrics.json'))
+    for key in ('max_abs_heading_error_deg', 'max_abs_rudder_deg', 'settling_time_s',
+                'sim_time_s', 'wall_time_s', 'control_steps'):
+        assert key in metrics
+    assert metrics['control_steps'] == round(DURATION)
+    assert metrics['sim_time_s'] == DURATION
+    assert metrics['recording_complete'] is True
+    assert os.path.getsize(out / 'run.png') > 10000
+    assert 'max heading error' in stdout and 'max rudder' in stdout
+
+
+def test_no_child_left_behind(short_run):
+    _, out, _ = short_run
+    ps = subprocess.run(['ps', '-eo', 'args'], capture_output=True, text=True).stdout
+    assert str(out) not in ps
