@@ -64,8 +64,12 @@ def main(argv=None):
     rtf = f"{m['real_time_factor']:.0f}x" if m['real_time_factor'] else 'n/a'
     print(f"  sim time            {m['sim_time_s']:.0f} s in {wall} of wall time "
           f"(real-time factor {rtf}), {m['control_steps']} control steps")
-    print(f"  recording           {m['bag_message_count']} messages, complete: "
-          f"{m['recording_complete']}")
+    print(f"  recording           {m['bag_message_count']} messages, one per step on every "
+          f"loop topic: {m['recording_complete']}")
+    if not m['recording_complete']:
+        print('  note                the loop topics have different message counts (a '
+              'free-running run, or lost messages): rows are aligned by index, so the metrics '
+              'are approximate')
     print(f"  results             {figure}, {os.path.join(out, 'metrics.json')}, bag {args.bag}")
     return 0
 

@@ -133,3 +133,20 @@ def test_no_child_left_behind(short_run):
     _, out, _ = short_run
     ps = subprocess.run(['ps', '-eo', 'args'], capture_output=True, text=True).stdout
     assert str(out) not in ps
+
+
+def test_free_running_mode_runs_at_the_real_time_factor(tmp_path):
+    text = open(os.path.join(ROOT, 'config', 'scenarios', 'fig4_45deg_24m.yaml')).read()
+    scenario = tmp_path / 'free.yaml'
+    scenario.write_text(text.replace('    lockstep: true', '    lockstep: false')
+                        .replace('duration: 3000.0', 'duration: 100.0\n    real_time_factor: 50.0'))
+    proc = subprocess.run(['bash', os.path.join(ROOT, 'scripts', 'run_scenario.sh'),
+                           str(scenario), '--output', str(tmp_path / 'out'), '--quiet'],
+                          env=env(), capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    metrics = json.load(open(tmp_path / 'out' / 'metrics.json'))
+    counts = metrics['message_counts']
+    assert counts['/tanker/heading'] >= 95             # 100 s of sim time at 1 step per s
+    assert counts['/tanker/rudder_command'] >= 50      # the autopilot runs on its timer
+    assert counts['/reference/heading'] >= 50
+    assert metrics['max_abs_heading_error_deg'] < 3.0

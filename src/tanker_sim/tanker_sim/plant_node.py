@@ -19,7 +19,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -510,9 +510,12 @@ def main(args=None):
     code = 0
     try:
         node = TankerSimNode()
-        # rclpy's C++ events executor costs ~10x less per callback than the Python one; it is
-        # spun from Python in short slices so that SIGINT/SIGTERM end the loop
-        executor = EventsExecutor()
+        # lockstep: rclpy's C++ events executor, ~10x less overhead per callback than the Python
+        # one; free-running: the Python executor, whose sim-time timers are right (the events
+        # executor's fire at wrong times on /clock jumps). Spun from Python in short slices so
+        # that SIGINT/SIGTERM end the loop.
+        executor = EventsExecutor() if node.get_parameter('lockstep').value \
+            else SingleThreadedExecutor()
         executor.add_node(node)
         exit_on_finish = node.get_parameter('exit_on_finish').value
         while rclpy.ok() and not (exit_on_finish and node.finished):
