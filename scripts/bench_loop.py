@@ -16,6 +16,7 @@ Usage: scripts/bench_loop.py [--round-trips N] [--steps N] [--skip-scenario]
 import argparse
 import os
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -139,17 +140,36 @@ def main():
     parser.add_argument('--round-trips', type=int, default=3000)
     parser.add_argument('--steps', type=int, default=3000)
     parser.add_argument('--skip-scenario', action='store_true')
+    parser.add_argument('--repeat', type=int, default=3,
+                        help='alternate the measurements this many times, report medians')
     args = parser.parse_args()
     domain = 200 + os.getpid() % 30
-    rt = round_trips(args.round_trips, domain)
-    print(f'raw rclpy round trips (2 processes, Fast DDS): {rt:8.0f} /s')
-    ls = lockstep_rate(args.steps, domain)
-    print(f'lockstep control steps (3 processes):          {ls:8.0f} /s')
-    print(f'ratio lockstep / round trips:                  {ls / rt:8.2f}   (target >= 0.33)')
+    rts, lss, ratios = [], [], []
+    for i in range(args.repeat):
+        rts.append(round_trips(args.round_trips, domain) if i == 0 else
+                   _child_round_trips(args.round_trips, domain))
+        lss.append(lockstep_rate(args.steps, domain))
+        ratios.append(lss[-1] / rts[-1])
+        print(f'  run {i + 1}: round trips {rts[-1]:6.0f} /s, lockstep {lss[-1]:6.0f} steps/s, '
+              f'ratio {ratios[-1]:.2f}', flush=True)
+    med = statistics.median
+    print(f'raw rclpy round trips (2 processes, Fast DDS): {med(rts):8.0f} /s (median)')
+    print(f'lockstep control steps (3 processes):          {med(lss):8.0f} /s (median)')
+    print(f'ratio lockstep / round trips:                  {med(ratios):8.2f}   (median of '
+          f'{args.repeat}; target >= 0.33)')
     if not args.skip_scenario:
         wall = scenario_wall_time(domain)
         print(f'paper 2000 s scenario end to end (recorded):   {wall:8.1f} s  (target well under '
               f'30 s; {2000 / wall:.0f}x real time)')
+
+
+def _child_round_trips(n, domain):
+    """round_trips() in a fresh interpreter (rclpy is initialised once per process)."""
+    code = ('import sys; sys.path.insert(0, %r); import bench_loop; '
+            'print(bench_loop.round_trips(%d, %d))' % (os.path.dirname(__file__), n, domain))
+    out = subprocess.run([PY, '-c', code], env=ros_env(domain), capture_output=True, text=True,
+                         timeout=300, check=True)
+    return float(out.stdout.strip().splitlines()[-1])
 
 
 if __name__ == '__main__':

@@ -148,7 +148,8 @@ class TankerSimNode(Node):
         self._flow_suspended = False
 
         if p['lockstep']:
-            self._poll = self.create_timer(0.002, self._lockstep_poll, clock=self._steady)
+            # timeouts only: commands and recorder progress drive the loop from their callbacks
+            self._poll = self.create_timer(0.01, self._lockstep_poll, clock=self._steady)
             self.get_logger().info(
                 f'lockstep: waiting for peers {list(p["lockstep_peers"])} on /lockstep/ready')
         else:
@@ -346,6 +347,9 @@ class TankerSimNode(Node):
         if self._flow_suspended:
             self._flow_suspended = False
             self.get_logger().info('recorder reports again: flow control resumed')
+        if self._pending_publish and self._flow_ok():      # the recorder caught up: go on now
+            self._pending_publish = False
+            self._publish_step()
 
     # -- stepping ----------------------------------------------------------------------------------
     def _lockstep_poll(self):
