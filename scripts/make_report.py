@@ -275,7 +275,7 @@ def runs_from_bags(folder: str) -> dict:
     from tanker_sim.results import run_from_bag     # lazily: only with --bags
     runs = {}
     for name, _, _ in PAPER_CASES:
-        runs[name] = (run_from_bag(find_bag(folder, name), load_scenario(name)),
+        runs[name] = (run_from_bag(find_bag(folder, name), load_scenario(name))[0],
                       find_bag(folder, name))
     return runs
 
