@@ -12,6 +12,7 @@ import math
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException, ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
@@ -19,6 +20,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, String
 
 from fuzzy_autopilot.controller import AutopilotOutput, HeadingAutopilot, load_controller
+from fuzzy_autopilot.node_support import explain_refusal, init_ros
 
 __all__ = ['FuzzyAutopilotNode', 'main']
 
@@ -80,6 +82,7 @@ class FuzzyAutopilotNode(Node):
             read_only=True))
 
         self.autopilot = self._make_autopilot(self._values())
+        self.add_pre_set_parameters_callback(lambda params: explain_refusal(self, params))
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
 
@@ -198,10 +201,10 @@ class FuzzyAutopilotNode(Node):
 
 def main(args=None):
     """Entry point of ``ros2 run fuzzy_autopilot fuzzy_autopilot``."""
-    rclpy.init(args=args)
     node = None
     code = 0
     try:
+        init_ros(args)
         node = FuzzyAutopilotNode()
         # lockstep: rclpy's C++ events executor, ~10x less overhead per callback than the Python
         # one; free-running: the Python executor, whose sim-time timers are right (the events
@@ -214,8 +217,10 @@ def main(args=None):
             executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ValueError as err:          # bad controller file or parameters: one line
-        print(f'fuzzy_autopilot: error: {err}', flush=True)
+    except (ValueError, ParameterException) as err:   # bad controller file or parameters
+        hint = (' (write doubles with a decimal point, e.g. -p rudder_limit:=0.6)'
+                if isinstance(err, InvalidParameterTypeException) else '')
+        print(f'fuzzy_autopilot: error: {err}{hint}', flush=True)
         code = 2
     finally:
         if node is not None:

@@ -54,6 +54,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, String
 
 from reference_generator.model import DEFAULT_OMEGA_N, DEFAULT_ZETA, ReferenceModel
+from reference_generator.node_support import explain_refusal, init_ros
 from reference_generator.schedule import HeadingSchedule, load_schedule, resolve_schedule_path
 
 __all__ = [
@@ -315,7 +316,8 @@ class ReferenceGeneratorNode(Node):
             if p.name in _DOUBLE_PARAMS and p.type_ == Parameter.Type.INTEGER:
                 p = Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
             out.append(p)
-        return out
+        # rclpy concatenates the lists of several pre-set callbacks: one callback only
+        return explain_refusal(self, out)
 
     def _current_doubles(self) -> dict:
         return {name: self.get_parameter(name).value for name in _DOUBLE_PARAMS}
@@ -506,10 +508,10 @@ def main(args=None):
         0 on a normal end (Ctrl-C or external shutdown), 2 if the start-up parameters are
         invalid.
     """
-    rclpy.init(args=args)
     node = None
     code = 0
     try:
+        init_ros(args)
         node = ReferenceGeneratorNode()
         # lockstep: rclpy's C++ events executor, ~10x less overhead per callback than the Python
         # one; free-running: the Python executor, whose sim-time timers are right (the events

@@ -19,6 +19,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException, ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
@@ -30,6 +31,7 @@ from std_msgs.msg import Float64, String
 from tanker_sim import frames
 from tanker_sim.model import TankerParams
 from tanker_sim.plant import MAX_DEPTH, Plant, profile_from_pairs
+from tanker_sim.node_support import explain_refusal, init_ros
 
 __all__ = ['TankerSimNode', 'main', 'DATA_QOS', 'LOOP_SUB_QOS', 'CLOCK_QOS', 'LATCHED_QOS']
 
@@ -101,6 +103,7 @@ class TankerSimNode(Node):
                            p['integration_step'], p['integration_method'],
                            p['shaft_speed_command'])
         self._check_period(p['control_period'], p['integration_step'])
+        self.add_pre_set_parameters_callback(lambda params: explain_refusal(self, params))
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
 
@@ -509,10 +512,10 @@ class TankerSimNode(Node):
 
 def main(args=None):
     """Entry point of ``ros2 run tanker_sim tanker_sim``."""
-    rclpy.init(args=args)
     node = None
     code = 0
     try:
+        init_ros(args)
         node = TankerSimNode()
         # lockstep: rclpy's C++ events executor, ~10x less overhead per callback than the Python
         # one; free-running: the Python executor, whose sim-time timers are right (the events
@@ -527,8 +530,10 @@ def main(args=None):
         code = 1 if node.failed else 0
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ValueError as err:          # bad parameters at start: one line, no traceback
-        print(f'tanker_sim: error: {err}', flush=True)
+    except (ValueError, ParameterException) as err:   # bad parameters at start: one line
+        hint = (' (write doubles with a decimal point, e.g. -p depth:=24.0)'
+                if isinstance(err, InvalidParameterTypeException) else '')
+        print(f'tanker_sim: error: {err}{hint}', flush=True)
         code = 2
     finally:
         if node is not None:

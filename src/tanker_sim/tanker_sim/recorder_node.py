@@ -32,6 +32,7 @@ from std_msgs.msg import String
 
 from tanker_sim.bag import (BagWriter, clock_time_ns, message_definition, normalize_type_name,
                             qos_profile)
+from tanker_sim.node_support import explain_refusal, init_ros
 
 NODE_NAME = 'recorder'
 CLOCK_TOPIC = '/clock'
@@ -217,6 +218,7 @@ class RecorderNode(Node):
         self.get_logger().info(f'recording {len(self._topics)} topics to {self.bag_path}')
 
     def _start(self, chunk_interval: float):
+        self.add_pre_set_parameters_callback(lambda params: explain_refusal(self, params))
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._progress_pub = None
         if CLOCK_TOPIC in self._topics:
@@ -539,10 +541,10 @@ def main(args=None) -> int:
     written; without it SIGINT behaves as SIGTERM (context shutdown, then the executor stops).
     """
     signal.signal(signal.SIGINT, signal.SIG_DFL)
-    rclpy.init(args=args)
     node = None
     code = 0
     try:
+        init_ros(args)
         node = RecorderNode()
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):

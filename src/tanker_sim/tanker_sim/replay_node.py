@@ -26,6 +26,7 @@ from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from tanker_sim.bag import BagError, iter_messages, parse_qos_profiles, read_bag
+from tanker_sim.node_support import init_ros
 from tanker_sim.recorder_node import checked_number, message_class
 
 NODE_NAME = 'replay'
@@ -256,11 +257,11 @@ class ReplayNode(Node):
 def main(args=None) -> int:
     """Replay a bag and exit: 0 when done, 1 with a one-line error for a bad bag."""
     argv = sys.argv if args is None else args
-    positional = remove_ros_args(args=argv)[1:]
-    rclpy.init(args=argv)
     node = None
     code = 0
     try:
+        init_ros(argv)
+        positional = remove_ros_args(args=argv)[1:]
         overrides = []
         if positional:  # `replay <bag>` as a shortcut for `-p bag:=<bag>`
             from rclpy.parameter import Parameter
