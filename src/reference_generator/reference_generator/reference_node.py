@@ -99,6 +99,10 @@ TOPIC_READY = '/lockstep/ready'
 
 _READY_POLL_PERIOD = 0.05   # s, wall (steady) clock
 _WARN_PERIOD = 5.0          # s, wall: at most one refused-command warning per period
+#: Longest /clock step taken as a step of the loop (s): the longest control_period. A longer
+#: jump (e.g. a wall-clock /clock after sim time) holds the state: stepping it with rate limits
+#: would take ceil(dt / 1 s) substeps, hours for a jump to wall time.
+MAX_CLOCK_STEP = 3600.0
 
 # name: (default, unit / description, (min, max) or None)
 _DOUBLE_PARAMS = {
@@ -472,6 +476,12 @@ class ReferenceGeneratorNode(Node):
             self._restart()
         # integer nanoseconds / 1e9: 0.1 s steps give dt == 0.1 exactly
         dt = 0.0 if self._k == 0 else (t_ns - self._t_prev_ns) / 1e9
+        if dt > MAX_CLOCK_STEP:
+            self.get_logger().warning(
+                f'/clock jumped ahead from {prev / 1e9} s to {t_ns / 1e9} s, more than '
+                f'{MAX_CLOCK_STEP:g} s (the longest control_period): not a step of the loop; '
+                'reference held at its state, time base moved')
+            dt = 0.0
         self._advance(t_ns, dt, schedule_origin_ns=0)
 
     def _on_timer(self):
@@ -492,7 +502,8 @@ class ReferenceGeneratorNode(Node):
             self._model.reset(self._initial_heading)
         else:
             t_sched = (self._t_prev_ns - schedule_origin_ns) / 1e9
-            self._model.step(self.command_at(t_sched), dt)
+            if dt > 0.0:    # 0: a /clock jump, the state is held
+                self._model.step(self.command_at(t_sched), dt)
         self._t_prev_ns = t_ns
         self._k += 1
         self._pub_heading.publish(Float64(data=self._model.psi_d))
