@@ -103,6 +103,7 @@ class TankerSimNode(Node):
                            p['integration_step'], p['integration_method'],
                            p['shaft_speed_command'])
         self._check_period(p['control_period'], p['integration_step'])
+        self._validate('failsafe', p['failsafe'], p)     # checked on set only before
         self.add_pre_set_parameters_callback(lambda params: explain_refusal(self, params))
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
