@@ -346,7 +346,12 @@ class ReferenceGeneratorNode(Node):
                     if not isinstance(p.value, str):
                         raise ValueError('schedule_file must be a string (path, or empty)')
                     if p.value:
-                        self._pending_schedule = self._load(p.value, new['initial_heading'])
+                        try:
+                            self._pending_schedule = self._load(p.value, new['initial_heading'])
+                        except ValueError as err:   # name the parameter, not only the file
+                            text = str(err)
+                            raise ValueError(text if text.startswith('schedule_file')
+                                             else f'schedule_file: {text}') from None
             if any(p.name in ('omega_n', 'zeta', 'max_rate', 'max_accel') for p in params):
                 self._build_model(new)
         except ValueError as err:
