@@ -1,0 +1,157 @@
+"""Child processes for the end-to-end tests: environment, start/stop, /proc and /dev/shm.
+
+Every helper works on PIDs the test started (or their session); nothing here signals by name.
+"""
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PYTHON = str(ROOT / '.venv' / 'bin' / 'python')
+INSTALL = ROOT / 'install'
+SHM = Path('/dev/shm')
+
+EXECUTABLES = {
+    'tanker_sim': INSTALL / 'lib' / 'tanker_sim' / 'tanker_sim',
+    'recorder': INSTALL / 'lib' / 'tanker_sim' / 'recorder',
+    'replay': INSTALL / 'lib' / 'tanker_sim' / 'replay',
+    'reference_generator': INSTALL / 'lib' / 'reference_generator' / 'reference_generator',
+    'fuzzy_autopilot': INSTALL / 'lib' / 'fuzzy_autopilot' / 'fuzzy_autopilot',
+}
+
+
+_ENV_SH = None
+
+
+def ros_env(**extra):
+    """The environment of ``source scripts/env.sh`` plus this test run's ROS_DOMAIN_ID."""
+    global _ENV_SH
+    if _ENV_SH is None:
+        out = subprocess.run(['bash', '-c', f'source "{ROOT}/scripts/env.sh" && env -0'],
+                             check=True, capture_output=True).stdout
+        _ENV_SH = dict(item.split('=', 1) for item in out.decode().split('\0') if '=' in item)
+    env = dict(_ENV_SH)
+    env['ROS_DOMAIN_ID'] = os.environ['ROS_DOMAIN_ID']
+    env['PYTHONUNBUFFERED'] = '1'
+    env.update({k: str(v) for k, v in extra.items()})
+    return env
+
+
+def start_node(name, params_file, log_path, *ros_args, env=None):
+    """Start an installed node executable with ``--params-file``; its output goes to a file."""
+    log = open(log_path, 'wb')
+    try:
+        return subprocess.Popen(
+            [str(EXECUTABLES[name]), '--ros-args', '--params-file', str(params_file),
+             *ros_args], stdout=log, stderr=subprocess.STDOUT, env=env or ros_env(),
+            start_new_session=True)
+    finally:
+        log.close()
+
+
+def stop(procs, timeout=10.0):
+    """SIGINT each running process, then SIGKILL what is left after ``timeout``; reaps all.
+
+    Returns {pid: returncode}.
+    """
+    procs = [p for p in procs if p is not None]
+    for p in procs:
+        if p.poll() is None:
+            try:
+                p.send_signal(signal.SIGINT)
+            except ProcessLookupError:
+                pass
+    deadline = time.monotonic() + timeout
+    for p in procs:
+        try:
+            p.wait(max(0.1, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait(5)
+    return {p.pid: p.returncode for p in procs}
+
+
+def wait_for(predicate, timeout, step=0.05):
+    """Poll ``predicate`` until true or ``timeout`` wall s; returns its last value."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = predicate()
+        if value or time.monotonic() > deadline:
+            return value
+        time.sleep(step)
+
+
+def alive(pid):
+    """True if ``pid`` exists and is not a zombie."""
+    try:
+        state = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()[0]
+    except (FileNotFoundError, ProcessLookupError, IndexError):
+        return False
+    return state != 'Z'
+
+
+def session_members(sid):
+    """PIDs of the processes whose session id is ``sid`` (the leader included)."""
+    members = []
+    for entry in Path('/proc').iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            fields = (entry / 'stat').read_text().rsplit(')', 1)[1].split()
+        except (FileNotFoundError, ProcessLookupError):
+            continue
+        if int(fields[3]) == sid:          # fields after "pid (comm)": state ppid pgrp session
+            members.append(int(entry.name))
+    return sorted(members)
+
+
+def cmdline(pid):
+    try:
+        return Path(f'/proc/{pid}/cmdline').read_bytes().replace(b'\0', b' ').decode().strip()
+    except (FileNotFoundError, ProcessLookupError):
+        return ''
+
+
+def rss_kib(pid):
+    """VmRSS of ``pid`` in KiB, or None once it is gone."""
+    try:
+        for line in Path(f'/proc/{pid}/status').read_text().splitlines():
+            if line.startswith('VmRSS:'):
+                return int(line.split()[1])
+    except (FileNotFoundError, ProcessLookupError):
+        return None
+    return None
+
+
+def shm_listing():
+    """Names of the Fast DDS files in /dev/shm (segments, ports, locks, port semaphores)."""
+    return {p.name for p in SHM.iterdir() if 'fastrtps' in p.name}
+
+
+def shm_files_of(pid):
+    """Names of the /dev/shm files ``pid`` has mapped or open (segments, ports, locks)."""
+    names = set()
+    try:
+        for line in Path(f'/proc/{pid}/maps').read_text().splitlines():
+            path = line.split(maxsplit=5)[5] if len(line.split(maxsplit=5)) == 6 else ''
+            if path.startswith('/dev/shm/'):
+                names.add(path[len('/dev/shm/'):].replace(' (deleted)', ''))
+        for fd in Path(f'/proc/{pid}/fd').iterdir():
+            try:
+                target = os.readlink(fd)
+            except OSError:
+                continue
+            if target.startswith('/dev/shm/'):
+                names.add(target[len('/dev/shm/'):].replace(' (deleted)', ''))
+    except (FileNotFoundError, ProcessLookupError, PermissionError):
+        pass
+    return {n for n in names if 'fastrtps' in n}
+
+
+def read_log(path):
+    try:
+        return Path(path).read_text(errors='replace')
+    except FileNotFoundError:
+        return ''
