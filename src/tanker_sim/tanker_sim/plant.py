@@ -238,8 +238,8 @@ def profile_from_pairs(pairs: Sequence[float], depth: float,
     """A DepthProfile from flat pairs ``[t0, h0, t1, h1, ...]`` (s, m), or the constant
     ``depth`` (m) when ``pairs`` is empty."""
     pairs = list(pairs)
-    if not pairs:
-        return DepthProfile.constant(depth, params)
+    if not pairs:   # checked here so that an error names 'depth', not 'depth profile depth[0]'
+        return DepthProfile.constant(_check_depth(depth, params), params)
     if len(pairs) % 2:
         raise ValueError(f'depth profile must be pairs [time s, depth m, ...], got an odd '
                          f'number of values ({len(pairs)})')
