@@ -155,11 +155,15 @@ def test_node_executables_with_bad_params_files(tmp_path):
     assert not (tmp_path / 'b1').exists() and not (tmp_path / 'b2').exists()
 
 
-def test_node_support_is_the_same_file_in_every_package():
-    """fuzzy_autopilot and reference_generator carry copies of tanker_sim.node_support."""
-    copies = [(pt.ROOT / 'src' / pkg / pkg / 'node_support.py').read_text()
-              for pkg in ('tanker_sim', 'fuzzy_autopilot', 'reference_generator')]
-    assert copies[0] == copies[1] == copies[2]
+def test_every_node_uses_the_shared_node_support():
+    """The start-up and refusal handling exists once, in tanker_common, for every node."""
+    for module in ('tanker_sim/tanker_sim/plant_node.py', 'tanker_sim/tanker_sim/recorder_node.py',
+                   'tanker_sim/tanker_sim/replay_node.py',
+                   'fuzzy_autopilot/fuzzy_autopilot/autopilot_node.py',
+                   'reference_generator/reference_generator/reference_node.py'):
+        text = (pt.ROOT / 'src' / module).read_text()
+        assert 'from tanker_common.node_support import' in text, module
+    assert not list((pt.ROOT / 'src').glob('[!t]*/*/node_support.py'))
 
 
 # ------------------------------------------------------------------------------ scenarios

@@ -13,26 +13,16 @@ import rclpy
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import InvalidParameterTypeException, ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.experimental.events_executor import EventsExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, String
 
 from fuzzy_autopilot.controller import AutopilotOutput, HeadingAutopilot, load_controller
-from fuzzy_autopilot.node_support import explain_refusal, init_ros
+from tanker_common.node_support import explain_refusal, init_ros
+from tanker_common.qos import DATA_QOS, LATCHED_QOS, LOOP_SUB_QOS
+from tanker_common.spin import spin
 
 __all__ = ['FuzzyAutopilotNode', 'main']
-
-_DATA_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                       reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
-_INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                        reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
-_LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 #: Inputs: key -> (topic, what a person reads in a log line).
 INPUTS = {
@@ -86,9 +76,9 @@ class FuzzyAutopilotNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
 
-        self._pub_cmd = self.create_publisher(Float64, 'tanker/rudder_command', _DATA_QOS)
+        self._pub_cmd = self.create_publisher(Float64, 'tanker/rudder_command', DATA_QOS)
         self._pub_diag = self.create_publisher(Float64MultiArray, 'autopilot/diagnostics',
-                                               _DATA_QOS)
+                                               DATA_QOS)
         self._cmd_msg = Float64()
         self._diag_msg = Float64MultiArray()
         self._diag_msg.layout.dim = [MultiArrayDimension(
@@ -101,11 +91,11 @@ class FuzzyAutopilotNode(Node):
         self.rejected = 0
         self.commands = 0
         self._subs = [self.create_subscription(
-            Float64, topic, lambda msg, k=key: self._on_input(k, msg), _INPUT_QOS)
+            Float64, topic, lambda msg, k=key: self._on_input(k, msg), LOOP_SUB_QOS)
             for key, (topic, _) in INPUTS.items()]
         self._lockstep = self.get_parameter('lockstep').value
         if self._lockstep:
-            self._pub_ready = self.create_publisher(String, '/lockstep/ready', _LATCHED_QOS)
+            self._pub_ready = self.create_publisher(String, '/lockstep/ready', LATCHED_QOS)
             self._ready_timer = self.create_timer(
                 0.01, self._announce_when_matched, clock=Clock(clock_type=ClockType.STEADY_TIME))
         else:
@@ -206,15 +196,7 @@ def main(args=None):
     try:
         init_ros(args)
         node = FuzzyAutopilotNode()
-        # lockstep: rclpy's C++ events executor, ~10x less overhead per callback than the Python
-        # one; free-running: the Python executor, whose sim-time timers are right (the events
-        # executor's fire at wrong times on /clock jumps). Spun from Python in short slices so
-        # that SIGINT/SIGTERM end the loop.
-        executor = EventsExecutor() if node.get_parameter('lockstep').value \
-            else SingleThreadedExecutor()
-        executor.add_node(node)
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+        spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, ParameterException) as err:   # bad controller file or parameters

@@ -45,8 +45,7 @@ from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, Paramet
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidParameterTypeException, ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.experimental.events_executor import EventsExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -54,7 +53,9 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, String
 
 from reference_generator.model import DEFAULT_OMEGA_N, DEFAULT_ZETA, ReferenceModel
-from reference_generator.node_support import explain_refusal, init_ros
+from tanker_common.node_support import explain_refusal, init_ros
+from tanker_common.qos import DATA_QOS, LATCHED_QOS, LOOP_SUB_QOS
+from tanker_common.spin import spin
 from reference_generator.schedule import HeadingSchedule, load_schedule, resolve_schedule_path
 
 __all__ = [
@@ -66,22 +67,15 @@ __all__ = [
 NODE_NAME = 'reference_generator'
 PACKAGE = 'reference_generator'
 
-#: Publishers of /reference/heading and /reference/yaw_rate (docs/design.md).
-DATA_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                      reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: Publishers of /reference/heading and /reference/yaw_rate: DATA_QOS (docs/design.md).
 #: /clock reader: reliable, volatile, a small queue so that no step is dropped.
 CLOCK_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                            reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.VOLATILE)
 #: /lockstep/ready publisher.
-READY_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                       reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+READY_QOS = LATCHED_QOS
 #: Live-command reader with the design's loop-subscriber QoS (gets a latched last command).
-COMMAND_LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                                 reliability=ReliabilityPolicy.RELIABLE,
-                                 durability=DurabilityPolicy.TRANSIENT_LOCAL)
+COMMAND_LATCHED_QOS = LOOP_SUB_QOS
 #: Live-command reader that also matches volatile publishers.
 COMMAND_VOLATILE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                                   reliability=ReliabilityPolicy.RELIABLE,
@@ -529,15 +523,7 @@ def main(args=None):
     try:
         init_ros(args)
         node = ReferenceGeneratorNode()
-        # lockstep: rclpy's C++ events executor, ~10x less overhead per callback than the Python
-        # one; free-running: the Python executor, whose sim-time timers are right (the events
-        # executor's fire at wrong times on /clock jumps). Spun from Python in short slices so
-        # that SIGINT/SIGTERM end the loop.
-        executor = EventsExecutor() if node.get_parameter('lockstep').value \
-            else SingleThreadedExecutor()
-        executor.add_node(node)
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+        spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, ParameterException) as err:   # bad start-up parameters: one line

@@ -20,41 +20,20 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import InvalidParameterTypeException, ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.experimental.events_executor import EventsExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, String
 
 from tanker_sim import frames
 from tanker_sim.model import TankerParams
 from tanker_sim.plant import MAX_DEPTH, Plant, profile_from_pairs
-from tanker_sim.node_support import explain_refusal, init_ros
+from tanker_common.node_support import explain_refusal, init_ros
+from tanker_common.qos import CLOCK_QOS, DATA_QOS, LATCHED_QOS, LOOP_SUB_QOS, READY_SUB_QOS
+from tanker_common.spin import spin
 
 __all__ = ['TankerSimNode', 'main', 'DATA_QOS', 'LOOP_SUB_QOS', 'CLOCK_QOS', 'LATCHED_QOS']
-
-#: Publishers of loop data (docs/design.md).
-DATA_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                      reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-#: Subscribers of loop data in the plant, reference and autopilot.
-LOOP_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
-#: /clock.
-CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                       reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.VOLATILE)
-#: /tanker/status and /lockstep/ready: the last value is there for late joiners.
-LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-#: /lockstep/ready is read with a deeper queue: one sample from each peer.
-READY_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=32,
-                           reliability=ReliabilityPolicy.RELIABLE,
-                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 FAILSAFES = ('rudder_amidships', 'hold_last')
 _DEFAULT_STATE = [8.23, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 80.0]
@@ -518,16 +497,8 @@ def main(args=None):
     try:
         init_ros(args)
         node = TankerSimNode()
-        # lockstep: rclpy's C++ events executor, ~10x less overhead per callback than the Python
-        # one; free-running: the Python executor, whose sim-time timers are right (the events
-        # executor's fire at wrong times on /clock jumps). Spun from Python in short slices so
-        # that SIGINT/SIGTERM end the loop.
-        executor = EventsExecutor() if node.get_parameter('lockstep').value \
-            else SingleThreadedExecutor()
-        executor.add_node(node)
         exit_on_finish = node.get_parameter('exit_on_finish').value
-        while rclpy.ok() and not (exit_on_finish and node.finished):
-            executor.spin_once(timeout_sec=0.1)
+        spin(node, done=lambda: exit_on_finish and node.finished)
         code = 1 if node.failed else 0
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

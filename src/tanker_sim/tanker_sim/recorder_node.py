@@ -32,7 +32,7 @@ from std_msgs.msg import String
 
 from tanker_sim.bag import (BagWriter, clock_time_ns, message_definition, normalize_type_name,
                             qos_profile)
-from tanker_sim.node_support import explain_refusal, init_ros
+from tanker_common.node_support import explain_refusal, init_ros
 
 NODE_NAME = 'recorder'
 CLOCK_TOPIC = '/clock'

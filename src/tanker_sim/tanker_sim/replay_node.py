@@ -26,7 +26,7 @@ from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from tanker_sim.bag import BagError, iter_messages, parse_qos_profiles, read_bag
-from tanker_sim.node_support import init_ros
+from tanker_common.node_support import init_ros
 from tanker_sim.recorder_node import checked_number, message_class
 
 NODE_NAME = 'replay'

@@ -1,8 +1,7 @@
 """Bad input at the edges of a node: its command line and parameters of the wrong type.
 
-Used by the nodes of every package. The packages ``tanker_sim``, ``fuzzy_autopilot`` and
-``reference_generator`` do not depend on each other: each has this same file (a test checks
-that the three copies are identical).
+Used by the nodes of every package (``tanker_sim``, ``fuzzy_autopilot``,
+``reference_generator``), which depend on ``tanker_common`` and not on each other.
 
 * :func:`init_ros` is ``rclpy.init``; a command line that rcl cannot parse (a missing or
   malformed ``--params-file``, a bad ``-p`` rule, an unknown ROS argument) raises ``ValueError``

@@ -1,0 +1,25 @@
+"""QoS profiles of the loop's topics (docs/design.md), defined once for every node."""
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+__all__ = ['DATA_QOS', 'LOOP_SUB_QOS', 'CLOCK_QOS', 'LATCHED_QOS', 'READY_SUB_QOS']
+
+#: Publishers of loop data: a reader matched a little late still gets the last samples.
+DATA_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: Readers of loop data in the plant, reference and autopilot: the newest sample only.
+LOOP_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: /clock (the rclpy TimeSource reads it best effort, which is compatible).
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+#: /tanker/status and /lockstep/ready: the last value is there for late joiners.
+LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: The plant's reader of /lockstep/ready: one sample from each peer.
+READY_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=32,
+                           reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
