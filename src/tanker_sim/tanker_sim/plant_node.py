@@ -19,6 +19,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.exceptions import InvalidParameterTypeException, ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -467,6 +468,19 @@ class TankerSimNode(Node):
         self._publish_status()
         self._finished = True
 
+    def wait_for_acknowledgements(self, timeout: float = 2.0) -> bool:
+        """Block until every reliable reader acknowledged what the plant published, at most
+        ``timeout`` wall s (a reader of a killed process never answers); main() calls it after
+        the last step, before the node and its writers are destroyed."""
+        deadline = time.monotonic() + timeout
+        ok = True
+        for pub in (self._pub_clock, *self._pub.values(), self._pub_pose, self._pub_twist,
+                    self._pub_status):
+            if pub is not None:
+                left = max(0.0, deadline - time.monotonic())
+                ok = pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))) and ok
+        return ok
+
     @property
     def finished(self) -> bool:
         """True once the run ended (duration reached, or a fatal error)."""
@@ -499,6 +513,8 @@ def main(args=None):
         node = TankerSimNode()
         exit_on_finish = node.get_parameter('exit_on_finish').value
         spin(node, done=lambda: exit_on_finish and node.finished)
+        if node.finished:   # the last step reaches lagging readers before the writers go
+            node.wait_for_acknowledgements()
         code = 1 if node.failed else 0
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
