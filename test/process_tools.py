@@ -3,6 +3,7 @@
 Every helper works on PIDs the test started (or their session); nothing here signals by name.
 """
 import os
+import re
 import signal
 import subprocess
 import time
@@ -155,3 +156,66 @@ def read_log(path):
         return Path(path).read_text(errors='replace')
     except FileNotFoundError:
         return ''
+
+
+def _in_use(names):
+    """The names among ``names`` that some living process has mapped or open."""
+    used = set()
+    for entry in Path('/proc').iterdir():
+        if entry.name.isdigit() and alive(int(entry.name)):
+            used |= shm_files_of(int(entry.name)) & names
+    return used
+
+
+def _lock_held(name):
+    """True if the Fast DDS lock file /dev/shm/<name> is flock()ed by a living process."""
+    import fcntl
+    try:
+        fd = os.open(SHM / name, os.O_RDONLY)
+    except FileNotFoundError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        return False
+    except OSError:
+        return True
+    finally:
+        os.close(fd)
+
+
+def remove_zombie_shm(candidates, domain_id):
+    """Remove the Fast DDS files among ``candidates`` that provably belong to dead processes.
+
+    ``candidates`` are names that this test's children had mapped or open and that did not
+    exist before the test. A SIGKILLed process never closes them: its segment stays, and the
+    ports it wrote to keep its reference. A file is removed only if no living process has it
+    mapped or open and its ``_el`` lock (if any) is free; only participant segments
+    (``fastrtps_<16 hex>``) and the ports of this test's own domain (``fastrtps_port<N>``,
+    N = 7400 + 250 * domain + 10 ... + 249, with their ``_el`` and ``sem.*_mutex``) are
+    touched, never the host-wide ports 7000+ (another run may be taking one; Fast DDS renews a
+    dead one itself). Returns the removed names.
+    """
+    base = 7400 + 250 * domain_id
+    groups = {}
+    for name in candidates:
+        stem = name[:-3] if name.endswith('_el') else name
+        if re.fullmatch(r'fastrtps_[0-9a-f]{16}', stem):
+            groups.setdefault(stem, set()).update({stem, stem + '_el'})
+        elif re.fullmatch(r'fastrtps_port\d+', stem) and \
+                base + 10 <= int(stem[len('fastrtps_port'):]) < base + 250:
+            groups.setdefault(stem, set()).update({stem, stem + '_el', f'sem.{stem}_mutex'})
+    existing = {n for files in groups.values() for n in files if (SHM / n).exists()}
+    busy = _in_use(existing)
+    removed = []
+    for stem, files in groups.items():
+        files = {n for n in files if (SHM / n).exists()}
+        if not files or files & busy or _lock_held(stem + '_el'):
+            continue
+        for name in sorted(files):
+            try:
+                (SHM / name).unlink()
+                removed.append(name)
+            except FileNotFoundError:
+                pass
+    return removed
