@@ -219,3 +219,21 @@ def remove_zombie_shm(candidates, domain_id):
             except FileNotFoundError:
                 pass
     return removed
+
+
+def run_script(cmd, timeout=60.0, **extra_env):
+    """Run ``cmd`` (its own session, the ROS environment) to its end: (exit code, output).
+
+    A process still running after ``timeout`` is killed with its whole session and reported
+    with exit code None.
+    """
+    proc = subprocess.Popen([str(c) for c in cmd], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, env=ros_env(**extra_env),
+                            start_new_session=True)
+    try:
+        out = proc.communicate(timeout=timeout)[0]
+        return proc.returncode, out.decode(errors='replace')
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        out = proc.communicate()[0]
+        return None, out.decode(errors='replace')

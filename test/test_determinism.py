@@ -1,0 +1,88 @@
+"""Determinism: the same scenario run twice through scripts/run_scenario.sh records the same
+decoded message sequence on every topic (read with rosbags, independent of tanker_sim.bag).
+
+Log times are compared too and reported (printed, and as the test's user properties); they are
+*not* required to be identical: a message's log time is the newest /clock the recorder had
+taken when it took the message, and whether /clock t_k+1 or a message of step k reaches the
+recorder first varies from run to run. Measured on 300 and 600 s runs: per topic 6-50 % of the
+messages of step k are logged at t_k+1 (the plant's heading ~6 %, its pose ~25 %, the
+autopilot's command and diagnostics ~50 %), up to 2 % of the reference's at t_k-1, and between
+two runs 40-95 % of the log times agree per topic. Only /clock's own log times are exact.
+"""
+import dataclasses
+
+import numpy as np
+import pytest
+import yaml
+from rosbags.rosbag2 import Reader
+from rosbags.typesys import Stores, get_typestore
+
+import process_tools as pt
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+STORE = get_typestore(Stores.ROS2_JAZZY)
+SCENARIO = pt.ROOT / 'config' / 'scenarios' / 'fig4_45deg_24m.yaml'
+DURATION = 600.0
+LOOP_TOPICS = ['/clock', '/tanker/heading', '/tanker/yaw_rate', '/tanker/rudder_angle',
+               '/tanker/speed', '/tanker/depth', '/tanker/pose', '/tanker/twist',
+               '/tanker/rudder_command', '/reference/heading', '/reference/yaw_rate',
+               '/autopilot/diagnostics']
+
+
+def plain(value):
+    """A decoded rosbags message as nested plain Python values (comparable with ==)."""
+    if dataclasses.is_dataclass(value):
+        return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)
+                if f.name != '__msgtype__'}
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (list, tuple)):
+        return [plain(v) for v in value]
+    return value
+
+
+def read(bag):
+    """{topic: ([log times], [decoded messages as plain values])}."""
+    out = {}
+    with Reader(bag) as reader:
+        for connection, stamp, raw in reader.messages():
+            times, messages = out.setdefault(connection.topic, ([], []))
+            times.append(stamp)
+            messages.append(plain(STORE.deserialize_cdr(raw, connection.msgtype)))
+    return out
+
+
+def run_once(tmp_path, label):
+    data = yaml.safe_load(SCENARIO.read_text())
+    data['tanker_sim']['ros__parameters']['duration'] = DURATION
+    scenario = tmp_path / 'scenario.yaml'
+    if not scenario.exists():
+        scenario.write_text(yaml.safe_dump(data, sort_keys=False))
+    out = tmp_path / label
+    result = pt.run_script(['bash', pt.ROOT / 'scripts' / 'run_scenario.sh', scenario,
+                            '--output', out, '--quiet'], timeout=50)
+    assert result[0] == 0, result[1]
+    return out / 'bag'
+
+
+def test_same_scenario_twice_same_messages(tmp_path, record_property):
+    first, second = (read(run_once(tmp_path, label)) for label in ('first', 'second'))
+    assert sorted(first) == sorted(second)
+    steps = round(DURATION)
+    for topic in LOOP_TOPICS:                      # complete: one message per step 0..N
+        assert len(first[topic][1]) == steps + 1, topic
+    report = []
+    for topic in sorted(first):
+        (times_a, msgs_a), (times_b, msgs_b) = first[topic], second[topic]
+        assert len(msgs_a) == len(msgs_b), topic
+        differ = next((k for k, (a, b) in enumerate(zip(msgs_a, msgs_b)) if a != b), None)
+        assert differ is None, f'{topic}: message {differ} differs: {msgs_a[differ]} vs ' \
+                               f'{msgs_b[differ]}'
+        same_times = sum(a == b for a, b in zip(times_a, times_b))
+        report.append(f'{topic}: {len(msgs_a)} messages identical, log times identical for '
+                      f'{same_times}/{len(times_a)}')
+        record_property(f'log_times_identical {topic}', f'{same_times}/{len(times_a)}')
+    # /clock is logged at its own time: exact in both runs
+    assert first['/clock'][0] == second['/clock'][0] == [k * 10 ** 9 for k in range(steps + 1)]
+    print('\n' + '\n'.join(report))
