@@ -1,13 +1,11 @@
 """Determinism: the same scenario run twice through scripts/run_scenario.sh records the same
 decoded message sequence on every topic (read with rosbags, independent of tanker_sim.bag).
 
-Log times are compared too and reported (printed, and as the test's user properties); they are
-*not* required to be identical: a message's log time is the newest /clock the recorder had
-taken when it took the message, and whether /clock t_k+1 or a message of step k reaches the
-recorder first varies from run to run. Measured on 300 and 600 s runs: per topic 6-50 % of the
-messages of step k are logged at t_k+1 (the plant's heading ~6 %, its pose ~25 %, the
-autopilot's command and diagnostics ~50 %), up to 2 % of the reference's at t_k-1, and between
-two runs 40-95 % of the log times agree per topic. Only /clock's own log times are exact.
+Log times must be identical too: the recorder logs each message at the sim time of the newest
+/clock *published* before it (see RecorderNode._on_message), and every message of step k is
+published before the plant publishes /clock t_k+1 (the autopilot's diagnostics before its
+command). Before that rule the recorder logged the newest /clock it had *taken*, and between
+two runs only 40-95 % of the log times agreed per topic.
 """
 import dataclasses
 
@@ -83,6 +81,8 @@ def test_same_scenario_twice_same_messages(tmp_path, record_property):
         report.append(f'{topic}: {len(msgs_a)} messages identical, log times identical for '
                       f'{same_times}/{len(times_a)}')
         record_property(f'log_times_identical {topic}', f'{same_times}/{len(times_a)}')
-    # /clock is logged at its own time: exact in both runs
-    assert first['/clock'][0] == second['/clock'][0] == [k * 10 ** 9 for k in range(steps + 1)]
+        assert times_a == times_b, f'{topic}: log times differ ({same_times}/{len(times_a)} equal)'
+    # every loop message of step k is logged at t_k = k s, in both runs
+    for topic in LOOP_TOPICS:
+        assert first[topic][0] == [k * 10 ** 9 for k in range(steps + 1)], topic
     print('\n' + '\n'.join(report))

@@ -176,10 +176,12 @@ class FuzzyAutopilotNode(Node):
         v = self._value
         out = self.autopilot.command(v['psi'], v['r'], v['psi_d'], v['r_d'],
                                      self.get_parameter('control_period').value)
-        self._cmd_msg.data = out.rudder_command
-        self._pub_cmd.publish(self._cmd_msg)
+        # diagnostics first: the command releases the plant's next step, and everything of this
+        # step is published before that (the recorder's log times follow publication order)
         self._diag_msg.data = out.as_list()
         self._pub_diag.publish(self._diag_msg)
+        self._cmd_msg.data = out.rudder_command
+        self._pub_cmd.publish(self._cmd_msg)
         self.commands += 1
 
     def _announce_when_matched(self):

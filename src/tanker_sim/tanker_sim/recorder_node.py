@@ -12,6 +12,7 @@ its subscriptions (serialized CDR, ``raw=True``) is written with
 
 See ``docs/recording.md`` for the parameters, topics, QoS, lockstep and flow-control contract.
 """
+import bisect
 import importlib
 import signal
 import sys
@@ -60,6 +61,10 @@ PROGRESS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                           reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
+#: /clock messages remembered for causal log times (trimmed to half when exceeded).
+_CLOCK_HISTORY = 20000
+#: Wall seconds a message may wait for the /clock that follows it.
+_HOLD_LIMIT = 1.0
 _DRAIN_LIMIT = 1_000_000
 
 
@@ -200,6 +205,12 @@ class RecorderNode(Node):
         self._last_sequence: Dict[str, int] = {}
         self._gaps: Dict[str, int] = {}
         self._last_clock_ns: Optional[int] = None
+        # causal log times (see _on_message): publication times of the recorded /clock messages
+        # and their sim times, and the messages published after the newest known /clock
+        self._clock_source_ns: List[int] = []
+        self._clock_sim_ns: List[int] = []
+        self._held: List[tuple] = []
+        self._held_since = 0.0
         self._ready_announced = False
         self._closed = False
         self.error: Optional[str] = None
@@ -420,29 +431,73 @@ class RecorderNode(Node):
 
     def _on_flush_timer(self):
         if not self._closed:
+            if self._held and time.monotonic() - self._held_since > _HOLD_LIMIT:
+                self._release_held()    # no /clock followed: the run has stopped stepping
             self._writer.flush_if_due()
 
     # ------------------------------------------------------------------ messages
 
     def _log_time(self) -> int:
-        # With sim time and /clock recorded, the recorder's sim clock is the newest /clock it
-        # has recorded (its own reliable, deep /clock reader: in a backlog each data message
-        # keeps the step it belongs to; rclpy's TimeSource reader is best effort, depth 1).
+        # Without recorded /clock messages (or sim time): the node clock at receipt.
         last = self._last_clock_ns
         if last is not None and self._clock.ros_time_is_active:
             return last
         return self._clock.now().nanoseconds
 
+    def _causal(self) -> bool:
+        return CLOCK_TOPIC in self._topics and self._clock.ros_time_is_active
+
     def _on_message(self, topic: str, data: bytes, info: dict):
+        """Write one message with its log time.
+
+        With sim time and /clock recorded, the log time of a message is the sim time of the
+        newest /clock message *published* before it (publication timestamps of one host's
+        clock), not of the newest one the recorder happened to take: the executor takes one
+        message per subscription and cycle, so in a backlog the /clock queue and a data queue
+        drift apart and receipt order says nothing. A message published after the newest
+        /clock taken so far is held until the next /clock arrives (or, when no /clock follows
+        within a second, the run has stopped and it takes the newest one). Log times are then
+        the same in every run of a lockstep scenario.
+        """
+        source = info.get('source_timestamp') if isinstance(info, dict) else None
+        if source is None or not self._causal():
+            self._write(topic, data, info, self._log_time())
+            return
+        if not self._clock_source_ns or source > self._clock_source_ns[-1]:
+            if not self._held:
+                self._held_since = time.monotonic()
+            self._held.append((topic, data, info, source))
+            return
+        index = bisect.bisect_right(self._clock_source_ns, source) - 1
+        self._write(topic, data, info, self._clock_sim_ns[max(index, 0)])
+
+    def _release_held(self, before_ns=None) -> None:
+        """Write held messages published before ``before_ns`` (all if None) with the newest
+        /clock's sim time (the first /clock's for messages older than every /clock)."""
+        if not self._held:
+            return
+        keep = []
+        stamp = self._clock_sim_ns[-1] if self._clock_sim_ns else self._log_time()
+        for topic, data, info, source in self._held:
+            if before_ns is None or source < before_ns:
+                self._write(topic, data, info, stamp)
+            else:
+                keep.append((topic, data, info, source))
+        self._held = keep
+        self._held_since = time.monotonic()
+
+    def _write(self, topic: str, data: bytes, info: dict, log_time_ns: int):
         if topic in self._pending_qos:
             self._pending_qos.discard(topic)
             self._writer.set_offered_qos(topic, self._offered(topic))
-        sequence = info.get('publication_sequence_number') or 0
+        sequence = (info.get('publication_sequence_number') if isinstance(info, dict)
+                    else None) or 0
         last = self._last_sequence.get(topic)
         if last is not None and sequence > last + 1:
             self._gaps[topic] = self._gaps.get(topic, 0) + sequence - last - 1
         self._last_sequence[topic] = sequence
-        self._writer.write(topic, data, self._log_time(), info.get('source_timestamp'),
+        self._writer.write(topic, data, log_time_ns,
+                           info.get('source_timestamp') if isinstance(info, dict) else None,
                            sequence)
 
     def sequence_gaps(self) -> Dict[str, int]:
@@ -459,9 +514,28 @@ class RecorderNode(Node):
             stamp = clock_time_ns(data)
         except ValueError:
             stamp = None
+        source = info.get('source_timestamp') if isinstance(info, dict) else None
         if stamp is not None:
+            if self._clock_sim_ns and stamp < self._clock_sim_ns[-1]:
+                self._release_held()             # the clock went back: a new simulation
+                self._clock_source_ns.clear()
+                self._clock_sim_ns.clear()
+            if source is not None:
+                if not self._clock_sim_ns:
+                    # messages published before the first /clock take its time
+                    self._clock_source_ns.append(0)
+                    self._clock_sim_ns.append(stamp)
+                    self._release_held(source)
+                else:
+                    self._release_held(source)   # published before this /clock: older step
+                self._clock_source_ns.append(source)
+                self._clock_sim_ns.append(stamp)
+                if len(self._clock_source_ns) > _CLOCK_HISTORY:
+                    del self._clock_source_ns[:-_CLOCK_HISTORY // 2]
+                    del self._clock_sim_ns[:-_CLOCK_HISTORY // 2]
             self._last_clock_ns = stamp  # follows the clock, also back after a reset
-        self._on_message(CLOCK_TOPIC, data, info)
+        self._write(CLOCK_TOPIC, data, info,
+                    stamp if stamp is not None and self._causal() else self._log_time())
         if progress and self._progress_pub is not None:
             self._progress_pub.publish(data)  # the same rosgraph_msgs/Clock, still serialized
 
@@ -495,6 +569,7 @@ class RecorderNode(Node):
         drained = 0
         try:
             drained = self._drain()
+            self._release_held()
         finally:
             self._writer.close()
         counts = self._writer.counts()
