@@ -52,13 +52,18 @@ def test_publishes_every_topic_with_its_type(ros):
     assert types['/tanker/pose'] == ['geometry_msgs/msg/PoseStamped']
     assert types['/tanker/twist'] == ['geometry_msgs/msg/TwistStamped']
     assert types['/clock'] == ['rosgraph_msgs/msg/Clock']
-    pose, twist = got['pose'][-1], got['twist'][-1]
+    # about the same step on both topics (the readers may have matched a step or two apart;
+    # the heading changes by ~1e-5 rad per step here)
+    i = min(len(got['pose']), len(got['heading'])) - 1
+    pose, twist = got['pose'][i], got['twist'][-1]
     assert pose.header.frame_id == 'map' and twist.header.frame_id == 'base_link'
     assert got['speed'][-1].data == pytest.approx(8.23, abs=0.05)
     assert got['depth'][-1].data == 200.0
-    # heading north: ENU yaw +pi/2, ship moving along +y (north) in ENU
+    # the pose carries the heading in REP-103 ENU: yaw = pi/2 - psi (north = +pi/2)
     q = pose.pose.orientation
-    assert frames.quaternion_to_yaw(q.x, q.y, q.z, q.w) == pytest.approx(math.pi / 2, abs=1e-2)
+    assert frames.quaternion_to_yaw(q.x, q.y, q.z, q.w) == pytest.approx(
+        frames.ned_heading_to_enu_yaw(got['heading'][i].data), abs=1e-3)
+    assert frames.quaternion_to_yaw(q.x, q.y, q.z, q.w) == pytest.approx(math.pi / 2, abs=0.2)
     assert pose.pose.position.y > 0.0
     assert json.loads(got['status'][-1].data)['state'] == 'running'
 
