@@ -31,6 +31,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
 import process_tools as pt
+from ros_harness import RosHarness
 from tanker_sim import bag as bagmod
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow,
@@ -66,8 +67,10 @@ def scenario(tmp_path, duration, probe=True, **plant):
 class Loop:
     """The four processes of a recorded run, started the way scripts/run_scenario.sh does."""
 
-    def __init__(self, ros, tmp_path, scenario_path):
-        self.ros = ros
+    def __init__(self, tmp_path, scenario_path):
+        # a context of its own, destroyed in close() before the Fast DDS files are checked:
+        # the processes had the probe's segment and port open too
+        self.ros = RosHarness()
         self.dir = tmp_path
         self.scenario = scenario_path
         self.bag = tmp_path / 'bag'
@@ -75,7 +78,7 @@ class Loop:
         self.all = []
         self.shm_before = pt.shm_listing()
         self.shm_seen = set()
-        probe = ros.node(PROBE)
+        probe = self.ros.node(PROBE)
         self.clock_ns = -1
         self.status = []        # (wall time received, dict)
         self._subs = [
@@ -141,17 +144,22 @@ class Loop:
                          for p in sorted(self.dir.glob('*.log')))
 
     def close(self):
+        """Stop every child, end the probe, remove what a SIGKILL provably left behind."""
         codes = pt.stop(self.all)
+        if self.ros is not None:
+            self.ros.shutdown()
+            self.ros.context.destroy()      # deletes the probe's DDS participant now
+            self.ros = None
         pt.remove_zombie_shm(self.shm_seen - self.shm_before, int(os.environ['ROS_DOMAIN_ID']))
         return codes
 
 
 @pytest.fixture
-def loop_factory(ros, tmp_path):
+def loop_factory(tmp_path):
     loops = []
 
     def make(scenario_path):
-        loop = Loop(ros, tmp_path, scenario_path)
+        loop = Loop(tmp_path, scenario_path)
         loops.append(loop)
         return loop
     yield make
