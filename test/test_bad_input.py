@@ -120,6 +120,7 @@ PLANT_CASES = (
         ('rudder_limit', 0.0), ('rudder_rate_limit', -1.0), ('shaft_limit', 0.0),
         ('max_lead_steps', -1), ('progress_period', -1.0), ('lockstep', True),
         ('publish_clock', False), ('lockstep_peers', ['x']), ('exit_on_finish', True))] +
+    [('use_sim_time', 'yes', 'a boolean'), ('use_sim_time', 1, 'a boolean')] +
     [('no_such_parameter', 1.0, UNKNOWN), ('Depth', 24.0, UNKNOWN)])
 
 
@@ -195,7 +196,9 @@ def test_recorder_parameters(ros, tmp_path):
                   [('chunk_interval', v, r'> 0.*3600') for v in (NAN, INF, 0.0, -1.0, 1e9)] +
                   [('chunk_interval', 'x', 'a number')] +
                   [(n, v, READ_ONLY) for n, v in (('output', '/tmp/x'), ('qos_depth', 0),
-                                                  ('topics', ['/a']), ('lockstep', True))] +
+                                                  ('topics', ['/a']), ('lockstep', True),
+                                                  ('topic_types', ['x']),
+                                                  ('discovery_timeout', -1.0))] +
                   [('no_such_parameter', 1.0, UNKNOWN)])
     node.close()
 
@@ -244,6 +247,42 @@ def test_plant_topics(ros):
     cmd.publish(Float64(data=0.1))                          # a good command still steps
     assert ros.spin_until(lambda: node.plant.time == 1.0 and len(headings) == 2, timeout=5)
     assert node.status()['failsafe_steps'] == 0
+
+
+def test_plant_recorder_progress_nonsense(ros):
+    """/recorder/progress from the far past or the far future never stops the lockstep: the
+    plant waits at most flow_control_timeout, then goes on (flow control suspended)."""
+    node = ros.add(TankerSimNode(context=ros.context, parameter_overrides=[
+        Parameter('lockstep', value=True), Parameter('lockstep_peers', value=['peer']),
+        Parameter('max_lead_steps', value=2), Parameter('flow_control_timeout', value=0.2),
+        Parameter('duration', value=20.0), Parameter('command_timeout', value=30.0)]))
+    probe = ros.node()
+    cmd = probe.create_publisher(Float64, '/tanker/rudder_command', DATA_QOS)
+    progress = probe.create_publisher(Clock, '/recorder/progress', LATCHED_QOS)
+    ready = probe.create_publisher(String, '/lockstep/ready', LATCHED_QOS)
+    headings = []
+    probe.create_subscription(Float64, '/tanker/heading', lambda m: headings.append(m.data),
+                              PROBE_QOS)
+    assert ros.wait_for_subscribers(cmd) and ros.wait_for_subscribers(progress)
+    past = Clock()
+    past.clock.sec = -2 ** 31                  # before any step: the recorder is "behind"
+    progress.publish(past)
+    ready.publish(String(data='peer'))
+
+    def answer():          # one command per published step, as the autopilot would
+        if len(headings) > answer.sent:
+            cmd.publish(Float64(data=0.05))
+            answer.sent += 1
+            if answer.sent == 10:
+                future = Clock()
+                future.clock.sec = 2 ** 31 - 1   # far ahead: flow control is satisfied
+                progress.publish(future)
+        return node.finished
+    answer.sent = 0
+    assert ros.spin_until(answer, timeout=20), node.status()
+    assert ros.spin_until(lambda: len(headings) == 21, timeout=5)      # steps 0..20
+    assert node.status()['state'] == 'finished'
+    assert np.all(np.isfinite(node.plant.state)) and node.status()['failsafe_steps'] == 0
 
 
 def test_autopilot_topics(ros):
