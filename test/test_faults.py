@@ -33,6 +33,7 @@ from std_msgs.msg import String
 import process_tools as pt
 from ros_harness import RosHarness
 from tanker_sim import bag as bagmod
+from tanker_sim.offline import simulate
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow,
               pytest.mark.filterwarnings('ignore::DeprecationWarning')]
@@ -254,14 +255,19 @@ def test_autopilot_restarted_control_resumes(loop_factory, tmp_path):
     assert final['failsafe_steps'] - states[off]['failsafe_steps'] <= 3
     assert 'rudder commands are back: fail-safe ended' in loop.log()
     assert resumed_at < 600.0, f'control resumed only at t = {resumed_at} s'
-    # back on the reference: heading error of the last 100 steps small (it peaks at a few
-    # degrees while the rudder was amidships)
+    # back on the reference: the heading error of the last 100 steps is what it is without
+    # the fault (the offline simulator of the same scenario, which the lockstep run matches
+    # exactly) and the heading itself converged to the fault-free one (measured: 0.87 deg apart
+    # after 33 fail-safe steps, 5e-5 deg over the last 100 steps)
+    nominal = simulate(loop.scenario)
     psi = np.array([m.data for _, m in got['/tanker/heading']])
     psi_d = np.array([m.data for _, m in got['/reference/heading']])
     error = np.degrees(np.angle(np.exp(1j * (psi_d - psi))))
-    assert np.max(np.abs(error[-100:])) < 1.0, np.max(np.abs(error[-100:]))
-    during = np.max(np.abs(error[100:int(resumed_at) + 1]))
-    assert during > np.max(np.abs(error[-100:]))
+    apart = np.degrees(np.abs(np.angle(np.exp(1j * (psi - nominal['psi'])))))
+    assert np.max(apart) > 0.05, 'the fail-safe steps disturbed the ship'
+    assert np.max(apart[-100:]) < 0.01, np.max(apart[-100:])
+    nominal_error = np.degrees(np.angle(np.exp(1j * (nominal['psi_d'] - nominal['psi']))))
+    assert np.max(np.abs(error[-100:])) < np.max(np.abs(nominal_error[-100:])) + 0.01
     # every step that was not a fail-safe step took one command (plus the command for the
     # last step, and the few extra ones the plant counts: a new autopilot's first input set
     # can mix two steps)
