@@ -16,6 +16,7 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
 import process_tools as pt
+from tanker_sim.offline import simulate
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -85,4 +86,10 @@ def test_same_scenario_twice_same_messages(tmp_path, record_property):
     # every loop message of step k is logged at t_k = k s, in both runs
     for topic in LOOP_TOPICS:
         assert first[topic][0] == [k * 10 ** 9 for k in range(steps + 1)], topic
+    # and both runs equal the offline simulator of the same scenario, bit for bit
+    offline = simulate(tmp_path / 'scenario.yaml')
+    for topic, column in (('/tanker/heading', 'psi'), ('/tanker/rudder_angle', 'delta'),
+                          ('/reference/heading', 'psi_d'),
+                          ('/tanker/rudder_command', 'delta_c')):
+        assert [m['data'] for m in first[topic][1]] == offline[column].tolist(), topic
     print('\n' + '\n'.join(report))
