@@ -333,8 +333,12 @@ def test_recorder_sigint_mid_run_leaves_a_complete_bag(loop_factory, tmp_path):
                     if t != '/tanker/status'})
     clock = [m.clock.sec for _, m in got['/clock']]
     assert clock == list(range(len(clock))) and clock[-1] >= 500
+    # at the cut each topic's queue was drained as far as it had arrived: the topics end
+    # within the plant's lead over the recorder (max_lead_steps) of each other
+    lead = yaml.safe_load(loop.scenario.read_text())['tanker_sim']['ros__parameters'][
+        'max_lead_steps']
     for topic in LOOP_TOPICS:
-        assert abs(counts[topic] - counts['/clock']) <= 2, (topic, counts[topic])
+        assert abs(counts[topic] - counts['/clock']) <= lead, (topic, counts[topic])
 
 
 class _NonSeekable(io.RawIOBase):
