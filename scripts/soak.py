@@ -234,7 +234,8 @@ def stop(procs, timeout=15.0):
 # ------------------------------------------------------------------------------ checks
 
 def memory(samples, names, bound_mib, bound_percent):
-    """{name: (first MiB, last MiB, growth MiB, growth %, within bound)}."""
+    """{name: (first MiB, last MiB, growth MiB, growth %, within bound, max MiB, growth over
+    the second half MiB)}: a warm-up shows in the growth only, a leak in both."""
     n = max(1, len(samples) // 10)
     out = {}
     for name in names:
@@ -243,11 +244,12 @@ def memory(samples, names, bound_mib, bound_percent):
             out[name] = None
             continue
         first = statistics.mean(values[:n]) / 1024
+        middle = statistics.mean(values[len(values) // 2 - n // 2:][:n]) / 1024
         last = statistics.mean(values[-n:]) / 1024
         growth = last - first
         percent = 100.0 * growth / first
         out[name] = (first, last, growth, percent, growth <= bound_mib and
-                     percent <= bound_percent, max(values) / 1024)
+                     percent <= bound_percent, max(values) / 1024, last - middle)
     return out
 
 
@@ -355,19 +357,19 @@ def main(argv=None):
              f'linear, 2 h knots), a new course every 2 h ({len(COURSES)} courses), '
              f'paper_printed.yaml; control period 1 s, max_lead_steps 20. RSS sampled every '
              f'{args.interval:g} s ({len(samples)} samples).', '',
-             '| process | RSS first 10 % | RSS last 10 % | growth | max | CPU s (1) | bound '
-             f'({args.bound_mib:g} MiB and {args.bound_percent:g} %) |',
-             '|---|---|---|---|---|---|---|']
+             '| process | RSS first 10 % | RSS last 10 % | growth | 2nd half (1) | max | '
+             f'CPU s (2) | bound ({args.bound_mib:g} MiB and {args.bound_percent:g} %) |',
+             '|---|---|---|---|---|---|---|---|']
     for name in NODES:
         m = mem[name]
         if m is None:
-            lines.append(f'| {name} | - | - | - | - | - | no samples |')
+            lines.append(f'| {name} | - | - | - | - | - | - | no samples |')
             check(f'memory {name}', False, 'no samples')
             continue
-        first, last, growth, percent, ok, peak = m
+        first, last, growth, percent, ok, peak, late = m
         c = cpu.get(name)
         lines.append(f'| {name} | {first:.1f} MiB | {last:.1f} MiB | {growth:+.2f} MiB '
-                     f'({percent:+.1f} %) | {peak:.1f} MiB | '
+                     f'({percent:+.1f} %) | {late:+.2f} MiB | {peak:.1f} MiB | '
                      f'{"-" if c is None else f"{c:.0f}"} | {"ok" if ok else "EXCEEDED"} |')
         check(f'memory {name}', ok, f'{growth:+.2f} MiB ({percent:+.1f} %)')
     missing = {t: steps + 1 - bag['counts'].get(t, 0) for t in LOOP_TOPICS}
@@ -392,8 +394,10 @@ def main(argv=None):
           f'{final.get("extra_commands")}')
     check('every process ended cleanly (exit code 0)', all(c == 0 for c in codes.values()),
           json.dumps(codes))
-    lines += ['', '(1) user + system CPU seconds of the process until its last sample (the plant: '
-                  f'up to {args.interval:g} s before its exit).']
+    lines += ['', '(1) last 10 % minus the 10 % around the middle of the run: a warm-up shows in '
+                  'the growth only, a leak in both.',
+              '(2) user + system CPU seconds of the process until its last sample (the plant: '
+              f'up to {args.interval:g} s before its exit).']
     lines += ['', '| check | result | detail |', '|---|---|---|']
     lines += [f'| {name} | {"pass" if ok else "FAIL"} | {detail} |' for name, ok, detail in checks]
     lines += ['', f'Wall time {wall:.1f} s from step 0 to the plant\'s exit: '
