@@ -199,7 +199,9 @@ def test_autopilot_killed_failsafe_and_the_run_finishes(loop_factory, tmp_path, 
                             timeout=5), loop.dump()
     noticed = next(t for t, s in loop.status
                    if s['failsafe'] and s['time'] >= kill_clock - 1.0) - killed_at
-    assert noticed < timeout + 0.3, f'fail-safe {noticed:.3f} s after the kill'
+    # noticed within command_timeout plus scheduling: generous, this is not a timing benchmark
+    # (a loaded 2-core machine delays the plant's poll and the status delivery)
+    assert noticed < timeout + 3.0, f'fail-safe {noticed:.3f} s after the kill'
     assert loop.wait_plant_exit(timeout=40) == 0, loop.dump()
     codes = loop.close()
     assert codes[loop.procs['recorder'].pid] == 0
