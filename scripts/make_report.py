@@ -1081,6 +1081,14 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     t0 = time.perf_counter()
     workers = args.workers or os.cpu_count() or 1
+    bag_runs = None
+    if args.bags:
+        # read the bags first: a missing or damaged bag is one line, before any simulation
+        try:
+            bag_runs = runs_from_bags(args.bags)
+        except ValueError as err:
+            print(f'make_report: error: {str(err).splitlines()[0]}', file=sys.stderr)
+            return 1
 
     def log(text):
         sys.stderr.write(text)
@@ -1104,7 +1112,7 @@ def main(argv=None) -> int:
             case_runs[name] = res[('case', name, FUZZY)][0]
             sources[name] = 'offline simulator (tanker_sim.offline.simulate)'
         if args.bags:
-            for name, (run, bag) in runs_from_bags(args.bags).items():
+            for name, (run, bag) in bag_runs.items():
                 offline = case_runs[name]
                 note = ''
                 if len(run) == len(offline):
