@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
-from typing import Optional
 
 import yaml
 
@@ -198,7 +197,3 @@ def _saturated_inputs(law, x1: float, x2: float) -> int:
         return 0
     return sum(1 for x, (lo, hi) in zip((x1, x2), ranges) if x < lo or x > hi)
 
-
-def describe(law) -> Optional[str]:
-    """A one-line description of a loaded law, for logs."""
-    return getattr(law, 'name', type(law).__name__)

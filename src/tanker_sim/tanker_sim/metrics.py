@@ -134,6 +134,10 @@ def compute_metrics(run: RunData, band: float = math.radians(1.0)) -> dict:
 
 def paper_limits_hold(metrics: dict, max_error_deg: float = 3.0,
                       max_rudder_deg: float = 35.0) -> Optional[bool]:
-    """The paper's performance index: |heading error| within 3 deg, |rudder| below 35 deg."""
+    """The paper's performance index: |heading error| within 3 deg, |rudder| below 35 deg.
+
+    A rudder at its 35 deg stop reads 34.9999999... deg after the rad -> deg round trip; it
+    counts as reaching the limit (1e-6 deg tolerance), not as below it.
+    """
     return metrics['max_abs_heading_error_deg'] <= max_error_deg and \
-        metrics['max_abs_rudder_deg'] < max_rudder_deg
+        metrics['max_abs_rudder_deg'] < max_rudder_deg - 1e-6

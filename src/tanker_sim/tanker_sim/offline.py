@@ -13,7 +13,6 @@ reports and for checking the nodes.
 """
 from __future__ import annotations
 
-import math
 import time
 from typing import Optional
 
@@ -105,7 +104,3 @@ def simulate(scenario, overrides: Optional[dict] = None) -> RunData:
     return RunData(cols, sim_time_s=n * period, wall_time_s=time.perf_counter() - wall0,
                    control_steps=n, source='offline', scenario=scenario)
 
-
-def heading_command_deg(run: RunData) -> float:
-    """The last heading command of a run (deg), for summaries."""
-    return math.degrees(run['psi_c'][-1])
