@@ -187,14 +187,14 @@ def statuses(got):
 
 @pytest.mark.parametrize('failsafe', ['rudder_amidships', 'hold_last'])
 def test_autopilot_killed_failsafe_and_the_run_finishes(loop_factory, tmp_path, failsafe):
-    """SIGKILL of the autopilot at t ~ 270 s of 300: within command_timeout the plant applies
+    """SIGKILL of the autopilot at t ~ 150 s of 300: within command_timeout the plant applies
     the fail-safe, says so on /tanker/status and in its log, and steps on to the end."""
-    # wall s; every fail-safe step waits this long. 0.25 s rather than 0.1 s: on a loaded
-    # 2-core machine a normal step took longer than 0.1 s now and then (a spurious fail-safe)
-    timeout = 0.25
+    timeout = 0.1     # wall s; every fail-safe step waits this long
     loop = loop_factory(scenario(tmp_path, 300.0, command_timeout=timeout, failsafe=failsafe))
     loop.start_all()
-    loop.wait_clock(270.0)
+    # early enough that the kill lands well before the end: the loop runs ~800 steps/s while
+    # the test reacts, and the amidships check needs the rudder time to come back
+    loop.wait_clock(150.0)
     kill_clock = loop.clock_ns / 1e9
     killed_at = loop.kill('fuzzy_autopilot')
     assert loop.wait_status(lambda s: s['failsafe'] and s['time'] >= kill_clock - 1.0,
